@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because VTK 9.1's CMake config refers to MPI::MPI_C (DESIGN.md §8).
+project(trench_simulation VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(TRENCH_WITH_VTK "Build viz_offscreen (VTK 9 offscreen snapshots)" ON)
+option(TRENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+include(cmake/Dependencies.cmake)
+
+add_compile_options(-Wall -Wextra)
+
+add_subdirectory(dem)
+add_subdirectory(tool)
+add_subdirectory(coupling)
+add_subdirectory(lab)
+add_subdirectory(calibration)
+add_subdirectory(diagnosis)
+if(TRENCH_WITH_VTK)
+  add_subdirectory(viz_offscreen)
+endif()
+add_subdirectory(apps)
+
+if(TRENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

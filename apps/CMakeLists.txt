@@ -1,0 +1,1 @@
+# apps: being written

@@ -1,0 +1,1 @@
+# calibration: filled in by its issue

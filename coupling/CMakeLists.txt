@@ -1,0 +1,1 @@
+# coupling: filled in by its issue

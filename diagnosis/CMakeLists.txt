@@ -1,0 +1,1 @@
+# diagnosis: filled in by its issue

@@ -1,0 +1,1 @@
+# tool: filled in by its issue

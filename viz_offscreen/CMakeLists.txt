@@ -1,0 +1,1 @@
+# viz_offscreen: filled in by its issue
