@@ -1,1 +1,17 @@
-# apps: being written
+set(EMBED_HDR ${CMAKE_CURRENT_BINARY_DIR}/generated/trench_embedded_cases.hpp)
+add_custom_command(OUTPUT ${EMBED_HDR}
+  COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${PROJECT_SOURCE_DIR} -DOUT=${EMBED_HDR} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_cases.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/cases/demo_cohesive_bed.toml ${CMAKE_CURRENT_SOURCE_DIR}/embed_cases.cmake
+  COMMENT "Embedding default cases")
+add_custom_target(trench_embedded DEPENDS ${EMBED_HDR})
+
+# Case reading and run plumbing shared by every subcommand.
+add_library(trench_apps_core STATIC case_reader.cpp scene_case.cpp run_output.cpp progress.cpp summary.cpp)
+target_include_directories(trench_apps_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(trench_apps_core PUBLIC trench_dem nlohmann_json::nlohmann_json)
+target_compile_definitions(trench_apps_core PUBLIC TRENCH_VERSION="${PROJECT_VERSION}")
+add_dependencies(trench_apps_core trench_embedded)
+
+add_executable(trench-simulation main.cpp cmd_scene.cpp cmd_bench.cpp)
+target_link_libraries(trench-simulation PRIVATE trench_apps_core CLI11::CLI11)
+set_target_properties(trench-simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,165 @@
+#include "apps/case_reader.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace trench::cases {
+
+namespace {
+std::string pos(const std::string& file, const toml::source_region& r) {
+  std::ostringstream os;
+  os << file << ":" << r.begin.line << ":" << r.begin.column;
+  return os.str();
+}
+}  // namespace
+
+toml::table parse_file(const std::string& path) {
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
+       << e.description();
+    throw CaseError(os.str());
+  } catch (const std::exception& e) {
+    throw CaseError(path + ": cannot read case file: " + e.what());
+  }
+}
+
+TableReader::TableReader(const toml::table& t, std::string file, std::string where)
+    : t_(t), file_(std::move(file)), where_(std::move(where)) {}
+
+bool TableReader::has(const std::string& key) const { return t_.contains(key); }
+
+const toml::node* TableReader::get(const std::string& key) {
+  used_.insert(key);
+  return t_.get(key);
+}
+
+std::string TableReader::location(const std::string& key) const {
+  const toml::node* n = t_.get(key);
+  return pos(file_, n ? n->source() : t_.source());
+}
+
+void TableReader::fail(const std::string& key, const std::string& expected) const {
+  std::ostringstream os;
+  os << location(key) << ": [" << where_ << "] key '" << key << "': expected " << expected;
+  if (const toml::node* n = t_.get(key)) {
+    std::ostringstream v;
+    n->visit([&v](const auto& x) { v << x; });
+    os << " (got " << v.str() << ")";
+  } else {
+    os << " (missing)";
+  }
+  throw CaseError(os.str());
+}
+
+double TableReader::number(const std::string& key) {
+  const toml::node* n = get(key);
+  if (!n) fail(key, "a number");
+  if (auto d = n->value<double>()) {
+    if (!std::isfinite(*d)) fail(key, "a finite number");
+    return *d;
+  }
+  fail(key, "a number");
+}
+
+double TableReader::number(const std::string& key, double def) { return has(key) ? number(key) : (used_.insert(key), def); }
+
+double TableReader::positive(const std::string& key) {
+  double v = number(key);
+  if (!(v > 0)) fail(key, "a number > 0");
+  return v;
+}
+double TableReader::positive(const std::string& key, double def) { return has(key) ? positive(key) : (used_.insert(key), def); }
+double TableReader::non_negative(const std::string& key, double def) {
+  double v = number(key, def);
+  if (!(v >= 0)) fail(key, "a number >= 0");
+  return v;
+}
+
+long long TableReader::integer(const std::string& key, long long def) {
+  const toml::node* n = get(key);
+  if (!n) return def;
+  if (auto i = n->value_exact<int64_t>()) return *i;
+  fail(key, "an integer");
+}
+
+bool TableReader::boolean(const std::string& key, bool def) {
+  const toml::node* n = get(key);
+  if (!n) return def;
+  if (auto b = n->value_exact<bool>()) return *b;
+  fail(key, "true or false");
+}
+
+std::string TableReader::string(const std::string& key) {
+  const toml::node* n = get(key);
+  if (!n) fail(key, "a string");
+  if (auto s = n->value_exact<std::string>()) return *s;
+  fail(key, "a string");
+}
+std::string TableReader::string(const std::string& key, const std::string& def) {
+  return has(key) ? string(key) : (used_.insert(key), def);
+}
+
+dem::Vec3 TableReader::vec3(const std::string& key) {
+  const toml::node* n = get(key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->size() != 3) fail(key, "an array of 3 numbers [x, y, z]");
+  dem::Vec3 v;
+  for (int k = 0; k < 3; ++k) {
+    auto d = (*a)[k].value<double>();
+    if (!d || !std::isfinite(*d)) fail(key, "an array of 3 finite numbers [x, y, z]");
+    v[k] = *d;
+  }
+  return v;
+}
+dem::Vec3 TableReader::vec3(const std::string& key, const dem::Vec3& def) {
+  return has(key) ? vec3(key) : (used_.insert(key), def);
+}
+
+std::vector<double> TableReader::numbers(const std::string& key, const std::vector<double>& def) {
+  const toml::node* n = get(key);
+  if (!n) return def;
+  std::vector<double> out;
+  if (auto d = n->value<double>()) {
+    out.push_back(*d);
+  } else if (const toml::array* a = n->as_array()) {
+    for (const auto& e : *a) {
+      auto d2 = e.value<double>();
+      if (!d2 || !std::isfinite(*d2)) fail(key, "a number or an array of finite numbers");
+      out.push_back(*d2);
+    }
+  } else {
+    fail(key, "a number or an array of numbers");
+  }
+  return out;
+}
+
+const toml::table* TableReader::subtable(const std::string& key) {
+  const toml::node* n = get(key);
+  if (!n) return nullptr;
+  if (const toml::table* t = n->as_table()) return t;
+  fail(key, "a table");
+}
+
+const toml::array* TableReader::array_of_tables(const std::string& key) {
+  const toml::node* n = get(key);
+  if (!n) return nullptr;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) fail(key, "an array of tables ([[" + key + "]])");
+  return a;
+}
+
+void TableReader::finish() const {
+  for (const auto& [k, v] : t_) {
+    std::string key(k.str());
+    if (!used_.count(key)) {
+      std::ostringstream os;
+      os << pos(file_, v.source()) << ": [" << where_ << "] unknown key '" << key << "'";
+      throw CaseError(os.str());
+    }
+  }
+}
+
+}  // namespace trench::cases

@@ -1,0 +1,122 @@
+#include "apps/cmd_scene.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "apps/progress.hpp"
+#include "apps/run_output.hpp"
+#include "apps/scene_case.hpp"
+#include "apps/summary.hpp"
+#include "trench_embedded_cases.hpp"
+
+namespace fs = std::filesystem;
+
+namespace trench::apps {
+
+namespace {
+void write_rows(std::ostream& os, const dem::Simulation& s) {
+  const auto& p = s.particles;
+  // rows by particle id so output does not depend on the internal (re-sorted) order
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+  char buf[512];
+  for (std::size_t i : order) {
+    const auto &x = p.x[i], &v = p.v[i], &w = p.w[i], &f = p.f[i], &t = p.t[i];
+    std::snprintf(buf, sizeof buf,
+                  "%.9g,%lld,%.12g,%.12g,%.12g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.time,
+                  static_cast<long long>(p.id[i]), x.x(), x.y(), x.z(), v.x(), v.y(), v.z(), w.x(), w.y(), w.z(),
+                  f.x(), f.y(), f.z(), t.x(), t.y(), t.z());
+    os << buf;
+  }
+}
+}  // namespace
+
+int run_scene(const std::string& case_path, const std::string& case_text, const std::string& out_dir,
+              int threads_override) {
+  cases::SceneCase sc;
+  std::string source = case_text;
+  if (!case_path.empty()) {
+    std::ifstream f(case_path);
+    if (!f) throw cases::CaseError(case_path + ": cannot open case file");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    source = ss.str();
+    cases::load_scene(case_path, sc);
+  } else {
+    fs::path tmp = fs::temp_directory_path() / ("trench_demo_" + std::to_string(::getpid()) + ".toml");
+    { std::ofstream(tmp) << case_text; }
+    try {
+      cases::load_scene(tmp.string(), sc);
+    } catch (...) {
+      fs::remove(tmp);
+      throw;
+    }
+    fs::remove(tmp);
+    sc.path = "(embedded default demo case cases/demo_cohesive_bed.toml)";
+  }
+  if (threads_override > 0) sc.sim.params.threads = threads_override;
+  dem::Simulation& sim = sc.sim;
+  if (sim.particles.size() == 0) throw cases::CaseError(sc.path + ": the scene has no particles");
+  auto t0 = std::chrono::steady_clock::now();
+  sim.initialize();
+  const auto& ts = sim.time_step_report();
+  std::fprintf(stderr, "scene: %zu particles, %zu walls, dt = %.3g s = %.3f x stable step %.3g s (%s), %.3f x Rayleigh %.3g s\n",
+               sim.particles.size(), sim.walls.size(), ts.dt, ts.ratio_to_stable(), ts.stable, ts.limiting.c_str(),
+               ts.ratio_to_rayleigh(), ts.rayleigh);
+  RunOutput out(out_dir);
+  std::ofstream csv(out.file("particles.csv"));
+  csv << "t,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz,tx,ty,tz\n";
+  const long long nsteps = static_cast<long long>(std::llround(sc.run.duration / sim.params.dt));
+  const long long every =
+      sc.run.output_interval > 0 ? std::max(1LL, static_cast<long long>(std::llround(sc.run.output_interval / sim.params.dt))) : 0;
+  write_rows(csv, sim);
+  Progress prog("scene", sc.run.duration);
+  for (long long s = 1; s <= nsteps; ++s) {
+    sim.step();
+    if ((every > 0 && s % every == 0) || s == nsteps) write_rows(csv, sim);
+    prog.update(sim.time, sim.step_count);
+  }
+  prog.finish(sim.time, sim.step_count);
+  csv.close();
+  if (!csv) throw std::runtime_error("writing particles.csv failed");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  nlohmann::json j = simulation_summary(sim);
+  j["case"] = sc.path;
+  j["steps"] = sim.step_count;
+  j["wall_seconds"] = wall_s;
+  j["duration_s"] = sc.run.duration;
+  write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
+  write_file_atomic(out.file("case.toml"), source);
+  out.commit();
+  std::fprintf(stderr, "scene: wrote %s (%lld steps in %.1f s)\n", out.final_dir().c_str(), sim.step_count, wall_s);
+  return 0;
+}
+
+void register_scene(CLI::App& app) {
+  auto* sub = app.add_subcommand("scene", "Run an explicit scene: particles and walls listed in a TOML case");
+  auto* case_path = new std::string;
+  auto* out = new std::string("out/scene");
+  auto* threads = new int(0);
+  sub->add_option("--case", *case_path, "scene case file (TOML)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", *out, "output folder (written atomically)");
+  sub->add_option("--threads", *threads, "override [simulation] threads");
+  sub->callback([=] { exit_code() = run_scene(*case_path, "", *out, *threads); });
+}
+
+void register_run(CLI::App& app) {
+  auto* sub = app.add_subcommand("run", "Run the main job (default: the embedded default case)");
+  auto* case_path = new std::string;
+  auto* out = new std::string("out/demo");
+  auto* threads = new int(0);
+  sub->add_option("--case", *case_path, "case file (TOML); default: the embedded default case")->check(CLI::ExistingFile);
+  sub->add_option("--out", *out, "output folder (written atomically)");
+  sub->add_option("--threads", *threads, "override [simulation] threads");
+  sub->callback([=] { exit_code() = run_scene(*case_path, case_path->empty() ? embedded::demo_case : "", *out, *threads); });
+}
+
+}  // namespace trench::apps

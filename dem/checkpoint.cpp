@@ -1,0 +1,170 @@
+#include "dem/checkpoint.hpp"
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace dem {
+
+namespace {
+constexpr char kMagic[8] = {'T', 'R', 'E', 'N', 'C', 'H', 'S', 'T'};
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+struct Writer {
+  std::string buf;
+  template <class T>
+  void pod(const T& v) { buf.append(reinterpret_cast<const char*>(&v), sizeof(T)); }
+  void str(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    buf.append(s);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod<std::uint64_t>(v.size());
+    if (!v.empty()) buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+};
+
+struct Reader {
+  const std::string& buf;
+  std::size_t pos = 0;
+  std::string path;
+  void need(std::size_t n) {
+    if (pos + n > buf.size()) throw CheckpointError(path + ": truncated state file");
+  }
+  template <class T>
+  T pod() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, buf.data() + pos, sizeof(T));
+    pos += sizeof(T);
+    return v;
+  }
+  std::string str() {
+    auto n = pod<std::uint64_t>();
+    need(n);
+    std::string s = buf.substr(pos, n);
+    pos += n;
+    return s;
+  }
+  template <class T>
+  std::vector<T> vec() {
+    auto n = pod<std::uint64_t>();
+    if (n > buf.size()) throw CheckpointError(path + ": corrupt array length");
+    need(n * sizeof(T));
+    std::vector<T> v(n);
+    if (n) std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+    return v;
+  }
+};
+}  // namespace
+
+void write_checkpoint(const std::string& path, const std::string& kind, const Simulation& sim,
+                      const std::string& extra) {
+  const Simulation::State s = sim.capture();
+  Writer w;
+  w.str(kind);
+  w.pod<std::uint32_t>(sim.materials.size());
+  for (int i = 0; i < sim.materials.size(); ++i) w.str(sim.materials.material(i).name);
+  w.pod(s.time);
+  w.pod(s.step_count);
+  w.pod(s.rebuilds);
+  const ParticleStore& p = s.particles;
+  w.vec(p.id); w.vec(p.radius); w.vec(p.mass); w.vec(p.inertia); w.vec(p.material); w.vec(p.layer);
+  w.vec(p.x); w.vec(p.v); w.vec(p.w); w.vec(p.f); w.vec(p.t);
+  w.vec(s.x_build);
+  w.vec(s.wall_point); w.vec(s.wall_base); w.vec(s.wall_shift);
+  w.vec(s.contacts);
+  w.str(extra);
+  std::string head(kMagic, 8);
+  Writer h;
+  h.pod<std::uint32_t>(kCheckpointVersion);
+  h.pod<std::uint64_t>(w.buf.size());
+  const std::uint64_t sum = fnv1a(w.buf);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw CheckpointError(path + ": cannot write state file");
+    f.write(head.data(), head.size());
+    f.write(h.buf.data(), h.buf.size());
+    f.write(w.buf.data(), w.buf.size());
+    f.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+    if (!f) throw CheckpointError(path + ": write failed");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::string read_checkpoint(const std::string& path, const std::string& kind, Simulation& sim) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw CheckpointError(path + ": cannot open state file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string all = ss.str();
+  if (all.size() < 8 + 4 + 8 + 8 || std::memcmp(all.data(), kMagic, 8) != 0)
+    throw CheckpointError(path + ": not a trench-simulation state file (bad magic)");
+  std::uint32_t ver;
+  std::uint64_t len;
+  std::memcpy(&ver, all.data() + 8, 4);
+  std::memcpy(&len, all.data() + 12, 8);
+  if (ver != kCheckpointVersion)
+    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads version " +
+                          std::to_string(kCheckpointVersion));
+  if (all.size() != 20 + len + 8) throw CheckpointError(path + ": truncated or padded state file");
+  const std::string payload = all.substr(20, len);
+  std::uint64_t sum;
+  std::memcpy(&sum, all.data() + 20 + len, 8);
+  if (sum != fnv1a(payload)) throw CheckpointError(path + ": checksum mismatch (file corrupt)");
+  Reader r{payload, 0, path};
+  const std::string k = r.str();
+  if (k != kind) throw CheckpointError(path + ": holds a '" + k + "' state, expected '" + kind + "'");
+  const auto nm = r.pod<std::uint32_t>();
+  if (static_cast<int>(nm) != sim.materials.size())
+    throw CheckpointError(path + ": state has " + std::to_string(nm) + " materials, the case " +
+                          std::to_string(sim.materials.size()));
+  for (std::uint32_t i = 0; i < nm; ++i) {
+    std::string name = r.str();
+    if (name != sim.materials.material(i).name)
+      throw CheckpointError(path + ": material " + std::to_string(i) + " is '" + name + "' in the state file, '" +
+                            sim.materials.material(i).name + "' in the case");
+  }
+  Simulation::State s;
+  s.time = r.pod<double>();
+  s.step_count = r.pod<long long>();
+  s.rebuilds = r.pod<long long>();
+  ParticleStore& p = s.particles;
+  p.id = r.vec<Id>(); p.radius = r.vec<double>(); p.mass = r.vec<double>(); p.inertia = r.vec<double>();
+  p.material = r.vec<int>(); p.layer = r.vec<int>();
+  p.x = r.vec<Vec3>(); p.v = r.vec<Vec3>(); p.w = r.vec<Vec3>(); p.f = r.vec<Vec3>(); p.t = r.vec<Vec3>();
+  const std::size_t n = p.id.size();
+  for (auto sz : {p.radius.size(), p.mass.size(), p.inertia.size(), p.material.size(), p.layer.size(), p.x.size(),
+                  p.v.size(), p.w.size(), p.f.size(), p.t.size()})
+    if (sz != n) throw CheckpointError(path + ": inconsistent particle arrays");
+  s.x_build = r.vec<Vec3>();
+  s.wall_point = r.vec<Vec3>();
+  s.wall_base = r.vec<Vec3>();
+  s.wall_shift = r.vec<Vec3>();
+  s.contacts = r.vec<Simulation::SavedContact>();
+  std::string extra = r.str();
+  if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
+  for (int m : p.material)
+    if (m < 0 || m >= static_cast<int>(nm)) throw CheckpointError(path + ": particle with unknown material");
+  try {
+    sim.restore(s);
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path + ": " + e.what());
+  }
+  return extra;
+}
+
+}  // namespace dem

@@ -1,0 +1,27 @@
+#pragma once
+// Versioned binary state files with a checksum: settled soil bins, resumable runs, benchmarks.
+// Layout: magic "TRENCHST", u32 format version, u64 payload length, payload, u64 FNV-1a checksum
+// of the payload. The payload holds a caller-chosen kind string, the material names (checked on
+// load against the case), the simulation state (dem::Simulation::State) and an opaque extra
+// section for the caller (bonds, tool pose, ...). Files of another version or with a bad
+// checksum are refused with a clear error.
+#include <string>
+#include <vector>
+
+#include "dem/simulation.hpp"
+
+namespace dem {
+
+constexpr unsigned kCheckpointVersion = 1;
+
+struct CheckpointError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+void write_checkpoint(const std::string& path, const std::string& kind, const Simulation& sim,
+                      const std::string& extra = {});
+// Restores into `sim` (already set up from the same case: materials, walls, params).
+// Returns the extra section.
+std::string read_checkpoint(const std::string& path, const std::string& kind, Simulation& sim);
+
+}  // namespace dem

@@ -1,0 +1,143 @@
+#include "dem/neighbor.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace dem {
+
+void CellGrid::build(const std::vector<Vec3>& x, double cell_size) {
+  const std::size_t n = x.size();
+  Vec3 mn = Vec3::Constant(0), mx = Vec3::Constant(0);
+  if (n) {
+    mn = mx = x[0];
+    for (const auto& p : x) {
+      mn = mn.cwiseMin(p);
+      mx = mx.cwiseMax(p);
+    }
+  }
+  if (!mn.allFinite() || !mx.allFinite()) throw std::runtime_error("neighbour search: non-finite particle position");
+  h = cell_size;
+  // keep the number of cells bounded (sparse or very spread systems): at most ~ 8 N + 64
+  const double max_cells = 8.0 * static_cast<double>(n) + 64.0;
+  for (;;) {
+    Vec3 ext = (mx - mn) / h;
+    double cells = (std::floor(ext.x()) + 1) * (std::floor(ext.y()) + 1) * (std::floor(ext.z()) + 1);
+    if (cells <= max_cells) break;
+    h *= 1.26;
+  }
+  lo = mn;
+  nx = static_cast<int>(std::floor((mx.x() - mn.x()) / h)) + 1;
+  ny = static_cast<int>(std::floor((mx.y() - mn.y()) / h)) + 1;
+  nz = static_cast<int>(std::floor((mx.z() - mn.z()) / h)) + 1;
+  const std::size_t nc = static_cast<std::size_t>(nx) * ny * nz;
+  start.assign(nc + 1, 0);
+  std::vector<std::int32_t> cell(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    int cx, cy, cz;
+    cell_coords(x[i], cx, cy, cz);
+    cell[i] = (cz * ny + cy) * nx + cx;
+    ++start[cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) start[c + 1] += start[c];
+  items.resize(n);
+  std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) items[fill[cell[i]]++] = static_cast<Index>(i);
+}
+
+void CellGrid::cell_coords(const Vec3& p, int& cx, int& cy, int& cz) const {
+  cx = std::clamp(static_cast<int>((p.x() - lo.x()) / h), 0, nx - 1);
+  cy = std::clamp(static_cast<int>((p.y() - lo.y()) / h), 0, ny - 1);
+  cz = std::clamp(static_cast<int>((p.z() - lo.z()) / h), 0, nz - 1);
+}
+
+void build_half_list(const ParticleStore& p, double skin, double margin, NeighborList& out, CellGrid& grid,
+                     int threads) {
+  const std::size_t n = p.size();
+  double rmax = 0;
+  for (double r : p.radius) rmax = std::max(rmax, r);
+  const double reach = skin + margin;
+  grid.build(p.x, 2 * rmax + reach);
+  const int nthreads = std::max(1, threads);
+  std::vector<std::vector<Index>> part(nthreads);
+  std::vector<std::uint32_t> count(n + 1, 0);
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int tid = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    const std::size_t b = n * tid / nt, e = n * (tid + 1) / nt;
+    auto& mine = part[tid];
+    mine.clear();
+    mine.reserve((e - b) * 8);
+    for (std::size_t i = b; i < e; ++i) {
+      const Vec3 xi = p.x[i];
+      const double ri = p.radius[i];
+      int cx, cy, cz;
+      grid.cell_coords(xi, cx, cy, cz);
+      const std::size_t before = mine.size();
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= grid.nz) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = cy + dy;
+          if (y < 0 || y >= grid.ny) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = cx + dx;
+            if (xx < 0 || xx >= grid.nx) continue;
+            const int c = (z * grid.ny + y) * grid.nx + xx;
+            for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
+              const Index j = grid.items[k];
+              if (static_cast<std::size_t>(j) <= i) continue;
+              const double cut = ri + p.radius[j] + reach;
+              if ((p.x[j] - xi).squaredNorm() < cut * cut) mine.push_back(j);
+            }
+          }
+        }
+      }
+      std::sort(mine.begin() + before, mine.end());
+      count[i + 1] = static_cast<std::uint32_t>(mine.size() - before);
+    }
+  }
+  out.offset.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + count[i + 1];
+  out.nbr.resize(out.offset[n]);
+  std::size_t pos = 0;
+  for (auto& v : part) {
+    std::copy(v.begin(), v.end(), out.nbr.begin() + pos);
+    pos += v.size();
+  }
+}
+
+namespace {
+std::uint64_t spread3(std::uint64_t v) {   // 21 bits -> every third bit
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+std::vector<Index> morton_order(const std::vector<Vec3>& x, double cell_size) {
+  const std::size_t n = x.size();
+  std::vector<Index> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  if (n == 0) return order;
+  Vec3 mn = x[0];
+  for (const auto& p : x) mn = mn.cwiseMin(p);
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 c = (x[i] - mn) / cell_size;
+    key[i] = spread3(static_cast<std::uint64_t>(c.x())) | spread3(static_cast<std::uint64_t>(c.y())) << 1 |
+             spread3(static_cast<std::uint64_t>(c.z())) << 2;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return key[a] < key[b]; });
+  return order;
+}
+
+}  // namespace dem

@@ -1,0 +1,152 @@
+#pragma once
+// The DEM solver: particles, materials, walls, neighbour lists with contact history, the force
+// loop and the velocity-Verlet integrator. One object is the user's face (DESIGN.md §7, Chrono).
+//
+// A step, by named stage (timed in `timers`):
+//   Integrate   first half kick + drift, walls moved, largest displacement tracked
+//   Neighbor    rebuild (and periodic Morton re-sort) when some particle or wall moved > skin/2,
+//               history carried over by particle ids
+//   Pair        particle–particle contacts over the half list, per-thread force buffers reduced
+//               in a fixed order (deterministic for a given thread count)
+//   Wall        particle–wall contacts
+//   External    registered force providers (bonds, the tool mesh, ...)
+//   Kick        second half kick
+#include <array>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/contact_geometry.hpp"
+#include "dem/material.hpp"
+#include "dem/neighbor.hpp"
+#include "dem/particles.hpp"
+#include "dem/timestep.hpp"
+#include "dem/walls.hpp"
+
+namespace dem {
+
+struct SimulationParams {
+  double dt = 1e-5;                       // s
+  Vec3 gravity = Vec3(0, 0, -9.81);       // m/s^2
+  double skin = 0;                        // m; 0 = 0.2 x the largest diameter
+  int sort_every_rebuilds = 10;           // Morton re-sort every this many rebuilds (0 = never)
+  int threads = 1;
+  std::size_t parallel_min_particles = 8000;   // smaller systems run on one thread (barrier cost)
+  double time_step_fraction = 0.3;        // dt must not exceed this fraction of the stable step
+  bool force_time_step = false;           // accept a dt beyond the fraction (prints a warning)
+  double max_impact_velocity = 2.0;       // m/s, sets the overlap used for the Hertz step limit
+};
+
+enum class Stage { Integrate, Neighbor, Pair, Wall, External, Kick, Count };
+const char* stage_name(Stage s);
+
+struct StageTimers {
+  std::array<double, static_cast<int>(Stage::Count)> seconds{};
+  double total() const;
+};
+
+// Contacts with one wall: the particles within reach at the last build, with their history.
+struct WallContactList {
+  std::vector<Index> particle;
+  std::vector<Vec3> shear, roll;
+  std::vector<unsigned char> flags;
+};
+
+class Simulation {
+ public:
+  ParticleStore particles;
+  MaterialTable materials;
+  std::vector<Wall> walls;
+  SimulationParams params;
+  double time = 0;
+  long long step_count = 0;
+  StageTimers timers;
+  long long rebuilds = 0;
+
+  // Checks the set-up (materials, interactions, time step) and builds the lists. Throws
+  // std::invalid_argument with a clear message on any inconsistency.
+  void initialize();
+  bool initialized() const { return initialized_; }
+  void step();
+  void run(long long steps, const std::function<void(const Simulation&)>& every_step = {});
+
+  const TimeStepReport& time_step_report() const { return ts_report_; }
+  double skin() const { return skin_; }
+  double adhesion_margin() const { return margin_; }
+
+  // Force providers run in the External stage, after pair and wall forces, before the kick.
+  using ForceProvider = std::function<void(Simulation&)>;
+  void add_force_provider(ForceProvider f) { providers_.push_back(std::move(f)); }
+  // Called after each neighbour rebuild (old index -> new index map, or empty if no re-sort).
+  using RebuildListener = std::function<void(Simulation&, const std::vector<Index>& new_of_old)>;
+  void add_rebuild_listener(RebuildListener f) { listeners_.push_back(std::move(f)); }
+  // Particles moved by the caller (teleported, added, removed): forces a full rebuild next step.
+  void invalidate_lists() { dirty_ = true; }
+
+  // Diagnostics
+  double kinetic_energy() const;       // translational + rotational, J
+  double max_speed() const;
+  std::size_t contact_count() const;   // particle–particle contacts touching (last force pass)
+  std::size_t wall_contact_count() const;
+  std::size_t neighbor_pairs() const { return nl_.pairs(); }
+  Vec3 wall_force(std::size_t w) const { return wall_force_.at(w); }   // force on the wall, N
+
+  // Direct access for tests and checkpoints: per-pair history of the current half list.
+  const NeighborList& neighbor_list() const { return nl_; }
+  const std::vector<Vec3>& pair_shear() const { return shear_; }
+  const std::vector<unsigned char>& pair_flags() const { return flags_; }
+  // Replaces the current history by the given contacts (particle ids), used by checkpoints.
+  struct SavedContact {
+    Id a, b;             // a < b for pairs; b = -1 - wall index for wall contacts
+    Vec3 shear, roll;
+    unsigned char flags;
+  };
+  std::vector<SavedContact> save_contacts() const;
+  void restore_contacts(const std::vector<SavedContact>& c);
+
+  // Complete dynamic state for checkpoints (dem/checkpoint.hpp): restoring it into a simulation
+  // set up from the same case continues bit for bit as the uninterrupted run would.
+  struct State {
+    double time = 0;
+    long long step_count = 0, rebuilds = 0;
+    ParticleStore particles;           // internal order, with the forces of the last step
+    std::vector<Vec3> x_build;         // positions at the last neighbour build
+    std::vector<Vec3> wall_point, wall_base, wall_shift;
+    std::vector<SavedContact> contacts;
+  };
+  State capture() const;
+  void restore(const State& s);   // materials, walls and params must already be set
+
+  // Neighbour list built by all-pairs search instead of the grid (tests only).
+  bool brute_force_neighbors = false;
+
+ private:
+  void prepare();   // validation, time-step check, buffers
+  void rebuild(bool allow_sort);
+  void compute_forces();
+  void pair_forces();
+  void wall_forces();
+  void move_walls();
+
+  int nt() const { return particles.size() >= params.parallel_min_particles ? params.threads : 1; }
+  bool initialized_ = false, dirty_ = true;
+  double skin_ = 0, margin_ = 0;
+  TimeStepReport ts_report_;
+  NeighborList nl_;
+  CellGrid grid_;
+  std::vector<Vec3> shear_, roll_;
+  std::vector<unsigned char> flags_;
+  std::vector<unsigned char> touching_;
+  bool need_roll_ = false, need_flags_ = false;
+  std::vector<WallContactList> wall_lists_;
+  std::vector<Vec3> wall_force_;
+  std::vector<Vec3> x_build_;
+  std::vector<Vec3> wall_shift_;   // wall displacement since the last build
+  std::vector<std::vector<Vec3>> fbuf_, tbuf_;   // per-thread force and torque buffers
+  std::size_t contacts_ = 0, wall_contacts_ = 0;
+  std::vector<ForceProvider> providers_;
+  std::vector<RebuildListener> listeners_;
+};
+
+}  // namespace dem

@@ -1,0 +1,34 @@
+#pragma once
+// Slot: rolling.  Model: constant_torque (EDEM's default "type A": constant directional torque).
+// Source: Ai et al. (2011) model A; EDEM manual:  tau_i = -mu_r F_n R_i w_hat.
+//   R_i is the distance from particle i's centre to the contact point; w_hat the direction of the
+//   relative rolling angular velocity (w_i - w_j without its twist part); the partner receives
+//   tau_j = +mu_r F_n R_j w_hat (it rolls the other way relative to i). F_n is the contact's
+//   friction load (the elastic normal force; |F + 2 f_c| with JKR).
+//   The torque is limited so that it cannot reverse the relative rolling within one step
+//   (|tau| <= I_roll |w_roll| / dt); without that limit a constant torque chatters at rest.
+// Parameters: mu_r [-].  History: none.
+#include <cmath>
+
+#include "dem/contact_geometry.hpp"
+#include "dem/material.hpp"
+
+namespace dem::terms {
+
+struct RollingCdt {
+  // Adds the rolling torques of the contact to out.
+  static void torque(const ContactGeometry& g, const ContactLaw& L, const NormalResult& nr,
+                     ContactOutput& out) {
+    const double w = g.w_roll.norm();
+    if (w <= 0) return;
+    double mag = L.mu_r * nr.friction_load;        // per unit lever arm, N
+    const double lmax = g.li > g.lj ? g.li : g.lj;
+    const double cap = g.I_roll * w / (g.dt * lmax);
+    if (mag > cap) mag = cap;
+    const Vec3 m = (-mag / w) * g.w_roll;
+    out.torque_i += g.li * m;
+    out.torque_j -= g.lj * m;
+  }
+};
+
+}  // namespace dem::terms

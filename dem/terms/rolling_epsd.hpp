@@ -1,0 +1,41 @@
+#pragma once
+// Slot: rolling.  Model: elastic_plastic (elastic–plastic spring–dashpot, EDEM "type C").
+// Source: Ai, Chen, Rotter & Ooi (2011), model C; Iwashita & Oda (1998).
+//   k_r = 2.25 S_n mu_r^2 R*^2 [N m/rad];  M^k <- M^k - k_r w_roll dt, |M^k| <= mu_r R* load;
+//   M^d = -eta_r 2 sqrt(I_roll k_r) w_roll while the spring is not fully mobilised (else 0);
+//   the spring torque is kept in the current tangent plane (length kept, like the shear spring).
+// Parameters: mu_r [-], eta_r [-].  History: roll (Vec3, N m).
+#include <cmath>
+
+#include "dem/contact_geometry.hpp"
+#include "dem/material.hpp"
+
+namespace dem::terms {
+
+struct RollingEpsd {
+  static void torque(const ContactGeometry& g, const ContactLaw& L, const NormalResult& nr, Vec3& Mk,
+                     ContactOutput& out) {
+    const double kr = 2.25 * nr.S_n * L.mu_r * L.mu_r * g.R * g.R;
+    const double mn = Mk.dot(g.n);
+    if (mn != 0.0) {
+      const double len2 = Mk.squaredNorm();
+      Mk -= mn * g.n;
+      const double rem2 = Mk.squaredNorm();
+      if (rem2 > 0) Mk *= std::sqrt(len2 / rem2);
+    }
+    Mk -= kr * g.dt * g.w_roll;
+    const double mmax = L.mu_r * g.R * nr.friction_load;
+    const double m2 = Mk.squaredNorm();
+    Vec3 M = Mk;
+    if (m2 > mmax * mmax) {
+      Mk *= mmax / std::sqrt(m2);
+      M = Mk;
+    } else {
+      M -= L.eta_r * 2.0 * std::sqrt(g.I_roll * kr) * g.w_roll;
+    }
+    out.torque_i += M;
+    out.torque_j -= M;
+  }
+};
+
+}  // namespace dem::terms

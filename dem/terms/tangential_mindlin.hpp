@@ -1,0 +1,41 @@
+#pragma once
+// Slot: tangential.  Model: mindlin (EDEM's Mindlin no-slip, with history and a Coulomb cap).
+// Source: Mindlin (1949); Di Renzo & Di Maio (2004); DESIGN.md §5.
+//   S_t = 8 G* a  [N/m],  F_t = -S_t xi - gamma_t v_t,  |F_t| <= mu_s * load
+// xi is the accumulated tangential displacement: each step it is turned into the current
+// tangent plane (keeping its length, so rigid rotation of the pair does not change it), then
+// grows by v_t dt. At the cap the force is scaled to mu_s * load and xi is reset to the spring
+// displacement consistent with the capped force (slip).
+// Parameters: G* [Pa], mu_s [-].  History: shear (Vec3, m).
+#include <cmath>
+
+#include "dem/contact_geometry.hpp"
+#include "dem/material.hpp"
+#include "dem/terms/damping_tsuji.hpp"
+
+namespace dem::terms {
+
+struct TangentialMindlin {
+  static Vec3 force(const ContactGeometry& g, const ContactLaw& L, const NormalResult& nr, Vec3& xi) {
+    const double S_t = 8.0 * L.G_star * nr.a;
+    const double xn = xi.dot(g.n);
+    if (xn != 0.0) {
+      const double len2 = xi.squaredNorm();
+      xi -= xn * g.n;
+      const double rem2 = xi.squaredNorm();
+      if (rem2 > 0) xi *= std::sqrt(len2 / rem2);
+    }
+    xi += g.vt * g.dt;
+    const double gt = DampingTsuji::tangential_coefficient(g, L, S_t);
+    Vec3 ft = -S_t * xi - gt * g.vt;
+    const double limit = L.mu_s * nr.friction_load;
+    const double f2 = ft.squaredNorm();
+    if (f2 > limit * limit) {
+      ft *= limit / std::sqrt(f2);
+      if (S_t > 0) xi = -(ft + gt * g.vt) / S_t;
+    }
+    return ft;
+  }
+};
+
+}  // namespace dem::terms

@@ -1,0 +1,94 @@
+#include "dem/timestep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+
+namespace dem {
+
+double rayleigh_step(double r, double rho, double G, double nu) {
+  return std::numbers::pi * r * std::sqrt(rho / G) / (0.1631 * nu + 0.8766);
+}
+
+namespace {
+struct Size {
+  double r_min = std::numeric_limits<double>::infinity();
+  double r_max = 0;
+};
+}  // namespace
+
+TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTable& mats,
+                                        const std::vector<Wall>& walls, double dt, double v) {
+  TimeStepReport rep;
+  rep.dt = dt;
+  std::map<int, Size> sizes;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Size& s = sizes[p.material[i]];
+    s.r_min = std::min(s.r_min, p.radius[i]);
+    s.r_max = std::max(s.r_max, p.radius[i]);
+  }
+  rep.rayleigh = std::numeric_limits<double>::infinity();
+  for (auto& [m, s] : sizes) {
+    const Material& M = mats.material(m);
+    double tr = rayleigh_step(s.r_min, M.density, M.shear_modulus, M.poisson);
+    rep.limits.push_back({"rayleigh " + M.name, tr});
+    rep.rayleigh = std::min(rep.rayleigh, tr);
+  }
+  auto contact_limits = [&](const std::string& tag, const ContactLaw& L, double R, double mstar, double Iroll) {
+    const double dmax = std::pow(15.0 * mstar * v * v / (16.0 * L.E_star * std::sqrt(R)), 0.4);
+    const double a = std::sqrt(R * dmax);
+    const double Sn = 2 * L.E_star * a, St = 8 * L.G_star * a;
+    rep.limits.push_back({"hertz " + tag, 2 * std::sqrt(mstar / Sn)});
+    rep.limits.push_back({"mindlin " + tag, 2 * std::sqrt(mstar / 3.5 / St)});
+    if (L.rolling == RollingModel::ElasticPlastic) {
+      const double kr = 2.25 * Sn * L.mu_r * L.mu_r * R * R;
+      rep.limits.push_back({"rolling " + tag, 2 * std::sqrt(Iroll / kr)});
+    }
+    if (L.bond.enabled) {
+      const BondParams& b = L.bond;
+      const double smax = 1 + b.stiffness_spread;
+      // the smallest particles give the smallest mass per bond stiffness (A ~ r^2, m ~ r^3)
+      const double Rb = b.disk_scale * R * 2;   // R = r for equal spheres of radius 2R*? see caller
+      const double A = std::numbers::pi * Rb * Rb, J = std::numbers::pi * std::pow(Rb, 4) / 2;
+      rep.limits.push_back({"bond axial " + tag, 2 * std::sqrt(mstar / (smax * b.normal_stiffness * A))});
+      rep.limits.push_back({"bond shear " + tag, 2 * std::sqrt(mstar / 3.5 / (smax * b.shear_stiffness * A))});
+      rep.limits.push_back({"bond twist " + tag, 2 * std::sqrt(Iroll / (smax * b.shear_stiffness * J))});
+      rep.limits.push_back({"bond bending " + tag, 2 * std::sqrt(Iroll / (smax * b.normal_stiffness * J / 2))});
+    }
+  };
+  // particle-particle: the smallest spheres of each pair of materials present
+  for (auto& [a, sa] : sizes)
+    for (auto& [b, sb] : sizes) {
+      if (b < a || !mats.has_interaction(a, b)) continue;
+      const Material &A = mats.material(a), &B = mats.material(b);
+      const double ra = sa.r_min, rb = sb.r_min;
+      const double ma = A.density * 4.0 / 3 * std::numbers::pi * ra * ra * ra;
+      const double mb = B.density * 4.0 / 3 * std::numbers::pi * rb * rb * rb;
+      const double R = ra * rb / (ra + rb), ms = ma * mb / (ma + mb);
+      const double Ia = 0.4 * ma * ra * ra + ma * ra * ra, Ib = 0.4 * mb * rb * rb + mb * rb * rb;
+      contact_limits(A.name + "-" + B.name, mats.law(a, b), R, ms, 1 / (1 / Ia + 1 / Ib));
+    }
+  // particle-wall
+  std::map<int, bool> wall_mats;
+  for (const auto& w : walls) wall_mats[w.material] = true;
+  for (auto& [a, sa] : sizes)
+    for (auto& [wm, _] : wall_mats) {
+      if (!mats.has_interaction(a, wm)) continue;
+      const Material& A = mats.material(a);
+      const double r = sa.r_min, m = A.density * 4.0 / 3 * std::numbers::pi * r * r * r;
+      ContactLaw L = mats.law(a, wm);
+      L.bond.enabled = false;   // walls are never bonded
+      contact_limits(A.name + "-" + mats.material(wm).name + " (wall)", L, r, m, 1.4 * m * r * r);
+    }
+  rep.stable = std::numeric_limits<double>::infinity();
+  for (const auto& l : rep.limits)
+    if (l.step < rep.stable) {
+      rep.stable = l.step;
+      rep.limiting = l.what;
+    }
+  return rep;
+}
+
+}  // namespace dem

@@ -1,0 +1,45 @@
+#pragma once
+// Time-step limits (DESIGN.md §5, issue #2 §4).
+//  Rayleigh step (EDEM's formula): T_R = pi r sqrt(rho / G) / (0.1631 nu + 0.8766), smallest
+//  over the particles present.
+//  Stiffness limits: for every stiffness in play, the explicit-integration limit 2 sqrt(m/k) of
+//  the oscillator it forms with its reduced mass or inertia:
+//   Hertz normal  k = 2 E* sqrt(R* delta_max), delta_max the overlap of a normal impact at the
+//                 case's max_impact_velocity (delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5));
+//   Mindlin       k = 8 G* sqrt(R* delta_max), with the tangential reduced mass m* / 3.5
+//                 (translation plus rotation of two solid spheres);
+//   rolling EPSD  k_r = 2.25 S_n mu_r^2 R*^2 against the reduced rolling inertia;
+//   bonds         S_n A (axial), S_t A (shear, m*/3.5), S_t J (twist) and S_n J/2 (bending)
+//                 against the reduced mass and inertia, with R_b for the bond's own size.
+//  The stable step is the smallest of them. A case whose dt exceeds `fraction` x stable step is
+//  refused unless forced.
+#include <string>
+#include <vector>
+
+#include "dem/material.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+namespace dem {
+
+struct TimeStepLimit {
+  std::string what;   // e.g. "rayleigh soil", "hertz soil-steel"
+  double step;        // s
+};
+
+struct TimeStepReport {
+  double dt = 0;
+  double rayleigh = 0;
+  double stable = 0;
+  std::string limiting;
+  std::vector<TimeStepLimit> limits;
+  double ratio_to_stable() const { return stable > 0 ? dt / stable : 0; }
+  double ratio_to_rayleigh() const { return rayleigh > 0 ? dt / rayleigh : 0; }
+};
+
+double rayleigh_step(double radius, double density, double shear_modulus, double poisson);
+
+TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTable& mats,
+                                        const std::vector<Wall>& walls, double dt, double max_impact_velocity);
+
+}  // namespace dem
