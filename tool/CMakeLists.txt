@@ -1,1 +1,12 @@
-# tool: filled in by its issue
+# tool: mesh loading and validation (assimp), AABB-tree proximity queries (CGAL), the
+# parametric shovel. CGAL headers appear only in contact_finder.cpp.
+add_library(trench_tool STATIC
+  mesh.cpp
+  contact_finder.cpp
+  shovel.cpp)
+target_include_directories(trench_tool PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(trench_tool PUBLIC Eigen3::Eigen PRIVATE assimp::assimp CGAL::CGAL)
+
+# The shovel mesh generator lives with the meshes it writes (meshes/README.md).
+add_executable(gen-shovel ${PROJECT_SOURCE_DIR}/meshes/gen_shovel.cpp)
+target_link_libraries(gen-shovel PRIVATE trench_tool CLI11::CLI11)
