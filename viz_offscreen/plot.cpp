@@ -115,7 +115,8 @@ void render_plot(const PlotSpec& spec) {
   const int font = std::max(10, spec.height / 45);
   chart->SetTitle(spec.title);
   chart->GetTitleProperties()->SetFontSize(font + 4);
-  chart->GetTitleProperties()->BoldOn();
+  detail::apply_font(chart->GetTitleProperties(), true);
+  detail::apply_font(chart->GetLegend()->GetLabelProperties());
   chart->SetShowLegend(true);
   chart->GetLegend()->GetLabelProperties()->SetFontSize(font);
   chart->SetAutoAxes(false);
@@ -197,6 +198,8 @@ void render_plot(const PlotSpec& spec) {
     axis->SetBehavior(vtkAxis::FIXED);
     axis->GetTitleProperties()->SetFontSize(font + 1);
     axis->GetLabelProperties()->SetFontSize(font);
+    detail::apply_font(axis->GetTitleProperties(), true);
+    detail::apply_font(axis->GetLabelProperties());
   }
   bottom->SetRange(x0, x1);
   left->SetRange(y0, y1);
@@ -218,6 +221,7 @@ void render_plot(const PlotSpec& spec) {
     text->SetInput(m.label.c_str());
     auto* tp = text->GetTextProperty();
     tp->SetFontSize(font);
+    detail::apply_font(tp);
     detail::set_colour(tp, c);
     if (m.orientation == Marker::Orientation::Horizontal) {
       tp->SetJustificationToLeft();

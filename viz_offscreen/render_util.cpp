@@ -7,6 +7,7 @@
 #include <vtkWindowToImageFilter.h>
 
 #include <stdexcept>
+#include <string>
 
 #include "viz_offscreen/atomic_file.hpp"
 
@@ -31,6 +32,26 @@ void write_window_png(vtkRenderWindow* window, const std::filesystem::path& path
 Rgb text_colour_for(Rgb bg) {
   const double lum = 0.2126 * bg.r + 0.7152 * bg.g + 0.0722 * bg.b;
   return lum > 128 ? Rgb{20, 20, 20} : Rgb{240, 240, 240};
+}
+
+void apply_font(vtkTextProperty* tp, bool bold) {
+  static const std::string regular = [] {
+    for (const char* p : {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+                          "/usr/share/fonts/dejavu/DejaVuSans.ttf"})
+      if (std::filesystem::is_regular_file(p)) return std::string(p);
+    return std::string();
+  }();
+  static const std::string heavy = [] {
+    for (const char* p : {"/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf",
+                          "/usr/share/fonts/dejavu/DejaVuSans-Bold.ttf"})
+      if (std::filesystem::is_regular_file(p)) return std::string(p);
+    return std::string();
+  }();
+  const std::string& file = bold && !heavy.empty() ? heavy : regular;
+  if (bold) tp->BoldOn();
+  if (file.empty()) return;
+  tp->SetFontFamily(VTK_FONT_FILE);
+  tp->SetFontFile(file.c_str());
 }
 
 void set_colour(vtkTextProperty* tp, Rgb c) { tp->SetColor(c.r / 255.0, c.g / 255.0, c.b / 255.0); }

@@ -17,4 +17,9 @@ Rgb text_colour_for(Rgb background);
 
 void set_colour(vtkTextProperty* tp, Rgb c);
 
+/// Uses DejaVu Sans (Debian's fonts-dejavu-core) when installed: VTK 9.1's embedded Arial draws
+/// '[' and ']' as '(' and ')', which would turn "z [m]" into "z (m)". Falls back to the embedded
+/// font when the file is missing.
+void apply_font(vtkTextProperty* tp, bool bold = false);
+
 }  // namespace viz::detail

@@ -392,7 +392,7 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     tp->SetFontSize(std::max(12, spec.height / 28));
     tp->SetJustificationToCentered();
     tp->SetVerticalJustificationToTop();
-    tp->BoldOn();
+    detail::apply_font(tp, true);
     detail::set_colour(tp, ink);
     title->SetDisplayPosition(spec.width / 2, spec.height - spec.height / 60);
     ren->AddActor2D(title);
@@ -423,6 +423,7 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     legend->SetBackgroundColor(spec.background.r / 255.0, spec.background.g / 255.0,
                                spec.background.b / 255.0);
     legend->GetEntryTextProperty()->SetFontSize(font);
+    detail::apply_font(legend->GetEntryTextProperty());
     detail::set_colour(legend->GetEntryTextProperty(), ink);
     ren->AddActor2D(legend);
   } else {
@@ -442,6 +443,8 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     bar->UnconstrainedFontSizeOn();
     bar->GetTitleTextProperty()->SetFontSize(font);
     bar->GetLabelTextProperty()->SetFontSize(font * 5 / 6);
+    detail::apply_font(bar->GetTitleTextProperty(), true);
+    detail::apply_font(bar->GetLabelTextProperty());
     detail::set_colour(bar->GetTitleTextProperty(), ink);
     detail::set_colour(bar->GetLabelTextProperty(), ink);
     bar->GetLabelTextProperty()->ItalicOff();
