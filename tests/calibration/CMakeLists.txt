@@ -1,0 +1,18 @@
+trench_add_test(calibration_tests
+  SOURCES
+    printed.hpp
+    test_coding_terms.cpp
+    test_csv.cpp
+    test_designs.cpp
+    test_regression.cpp
+    test_inverse.cpp
+    test_paper.cpp
+    test_doe_report.cpp
+  LIBS trench_calibration
+  LABELS calibration)
+
+# register_doe driven in-process through CLI11 (no executable, no subprocess).
+trench_add_test(calibration_cmd_doe
+  SOURCES test_cmd_doe.cpp ${PROJECT_SOURCE_DIR}/apps/cmd_doe.cpp
+  LIBS trench_calibration CLI11::CLI11
+  LABELS calibration)
