@@ -210,8 +210,11 @@ void Simulation::rebuild(bool allow_sort) {
         const bool has = touching_[k] || (need_flags_ && flags_[k]);
         if (!has) continue;
         Index a = remap(static_cast<Index>(i)), b = remap(nl_.nbr[k]);
+        // springs are stored from the first particle's side: negate them when the order flips
+        const double sign = a > b ? -1.0 : 1.0;
         if (a > b) std::swap(a, b);
-        tmp.push_back({a, Carry{b, shear_[k], need_roll_ ? roll_[k] : Vec3::Zero(), need_flags_ ? flags_[k] : (unsigned char)0}});
+        tmp.push_back({a, Carry{b, sign * shear_[k], need_roll_ ? Vec3(sign * roll_[k]) : Vec3::Zero(),
+                                need_flags_ ? flags_[k] : (unsigned char)0}});
       }
     for (auto& c : tmp) ++cstart[c.first + 1];
     for (std::size_t i = 0; i < n; ++i) cstart[i + 1] += cstart[i];
@@ -538,8 +541,10 @@ std::vector<Simulation::SavedContact> Simulation::save_contacts() const {
       const bool has = touching_[k] || (need_flags_ && flags_[k]);
       if (!has) continue;
       Id a = particles.id[i], b = particles.id[nl_.nbr[k]];
+      const double sign = a > b ? -1.0 : 1.0;   // saved from the lower id's side
       if (a > b) std::swap(a, b);
-      out.push_back({a, b, shear_[k], need_roll_ ? roll_[k] : Vec3::Zero(), need_flags_ ? flags_[k] : (unsigned char)0});
+      out.push_back({a, b, sign * shear_[k], need_roll_ ? Vec3(sign * roll_[k]) : Vec3::Zero(),
+                     need_flags_ ? flags_[k] : (unsigned char)0});
     }
   for (std::size_t wi = 0; wi < wall_lists_.size(); ++wi) {
     const auto& L = wall_lists_[wi];
@@ -588,12 +593,13 @@ void Simulation::restore_contacts(const std::vector<SavedContact>& c) {
       continue;
     }
     Index i = index_of(s.a), j = index_of(s.b);
+    const double sign = i > j ? -1.0 : 1.0;
     if (i > j) std::swap(i, j);
     for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k)
       if (nl_.nbr[k] == j) {
-        shear_[k] = s.shear;
+        shear_[k] = sign * s.shear;
         touching_[k] = 1;
-        if (need_roll_) roll_[k] = s.roll;
+        if (need_roll_) roll_[k] = sign * s.roll;
         if (need_flags_) flags_[k] = s.flags;
       }
   }
