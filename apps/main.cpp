@@ -5,6 +5,7 @@
 
 #include "apps/case_reader.hpp"
 #include "apps/cmd_bench.hpp"
+#include "apps/cmd_doe.hpp"
 #include "apps/cmd_scene.hpp"
 
 namespace trench::apps {
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   register_run(app);
   register_scene(app);
   register_bench(app);
+  register_doe(app);
   try {
     app.parse(argc, argv);
     if (app.get_subcommands().empty()) {

@@ -26,6 +26,6 @@ find_package(Catch2 2 REQUIRED)
 if(TRENCH_WITH_VTK)
   find_package(MPI QUIET COMPONENTS C)   # VTK 9.1's config refers to MPI::MPI_C
   find_package(VTK 9 REQUIRED COMPONENTS
-    CommonCore CommonDataModel IOXML RenderingCore RenderingOpenGL2
+    CommonCore CommonDataModel IOXML RenderingCore RenderingOpenGL2 RenderingAnnotation
     RenderingFreeType InteractionStyle IOImage ChartsCore ViewsContext2D RenderingContextOpenGL2)
 endif()

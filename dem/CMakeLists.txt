@@ -5,8 +5,14 @@ add_library(trench_dem STATIC
   neighbor.cpp
   timestep.cpp
   simulation.cpp
-  terms/damping_tsuji.cpp
   checkpoint.cpp
+  terms/damping_tsuji.cpp
   terms/registry.cpp)
+# Parts that land with the bonded-soil work (issue #3), picked up once they exist.
+foreach(src bonds.cpp soil_bin.cpp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    target_sources(trench_dem PRIVATE ${src})
+  endif()
+endforeach()
 target_include_directories(trench_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -1,3 +1,7 @@
-trench_add_test(dem_tests
-  SOURCES test_contact_terms.cpp test_two_body.cpp test_many_body.cpp test_checkpoint.cpp
-  LIBS trench_dem)
+set(DEM_TEST_SOURCES test_contact_terms.cpp test_two_body.cpp test_many_body.cpp test_checkpoint.cpp)
+foreach(src test_bonds.cpp test_soil_bin.cpp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    list(APPEND DEM_TEST_SOURCES ${src})
+  endif()
+endforeach()
+trench_add_test(dem_tests SOURCES ${DEM_TEST_SOURCES} LIBS trench_dem)
