@@ -1,0 +1,162 @@
+// Scene case reading: strict keys, messages that name file, line and key; output folders.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "apps/run_output.hpp"
+#include "apps/scene_case.hpp"
+
+namespace fs = std::filesystem;
+using trench::cases::CaseError;
+
+namespace {
+const char* kGood = R"(
+[simulation]
+dt = 1e-6
+duration = 1e-4
+threads = 1
+
+[[materials]]
+name = "soil"
+density = 1810.0
+shear_modulus = 1e6
+poisson = 0.3
+
+[[interactions]]
+a = "soil"
+b = "soil"
+restitution = 0.5
+static_friction = 0.6
+rolling_friction = 0.1
+rolling_model = "elastic_plastic"
+surface_energy = 0.1
+
+[[walls]]
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "soil"
+
+[[walls]]
+type = "cylinder"
+base = [0.0, 0.0, 0.0]
+radius = 0.01
+height = 0.02
+material = "soil"
+velocity = [0.0, 0.0, 0.01]
+start_time = 0.5
+
+[[particles]]
+radius = 1e-3
+material = "soil"
+position = [0.0, 0.0, 0.002]
+
+[[particles]]
+id = 7
+radius = 1.2e-3
+material = "soil"
+position = [0.003, 0.0, 0.002]
+velocity = [0.1, 0.0, 0.0]
+)";
+
+std::string write(const std::string& name, const std::string& text) {
+  fs::path p = fs::temp_directory_path() / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+std::string error_of(const std::string& text) {
+  const std::string path = write("trench_case_test.toml", text);
+  trench::cases::SceneCase sc;
+  try {
+    trench::cases::load_scene(path, sc);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& a, const std::string& b) {
+  auto pos = s.find(a);
+  REQUIRE(pos != std::string::npos);
+  return s.replace(pos, a.size(), b);
+}
+}  // namespace
+
+TEST_CASE("a valid scene loads with every section", "[apps][case]") {
+  trench::cases::SceneCase sc;
+  trench::cases::load_scene(write("trench_good.toml", kGood), sc);
+  REQUIRE(sc.sim.particles.size() == 2);
+  REQUIRE(sc.sim.particles.id[1] == 7);
+  REQUIRE(sc.sim.walls.size() == 2);
+  REQUIRE(sc.sim.walls[1].type == dem::WallType::Cylinder);
+  REQUIRE(sc.sim.walls[1].start_time == 0.5);
+  REQUIRE(sc.sim.materials.law(0, 0).rolling == dem::RollingModel::ElasticPlastic);
+  REQUIRE(sc.sim.materials.law(0, 0).jkr);
+  REQUIRE(sc.run.duration == 1e-4);
+  REQUIRE_NOTHROW(sc.sim.initialize());
+}
+
+TEST_CASE("case errors name the file, the line and the key", "[apps][case]") {
+  // unknown key (line 6 of the text, which starts with a newline)
+  std::string m = error_of(replace(kGood, "threads = 1", "threads = 1\ntimestep = 2"));
+  CHECK(m.find("trench_case_test.toml:6:") != std::string::npos);
+  CHECK(m.find("unknown key 'timestep'") != std::string::npos);
+  // wrong type
+  m = error_of(replace(kGood, "dt = 1e-6", "dt = \"small\""));
+  CHECK(m.find(":3:") != std::string::npos);
+  CHECK(m.find("'dt'") != std::string::npos);
+  CHECK(m.find("a number") != std::string::npos);
+  // NaN and non-positive values
+  CHECK(error_of(replace(kGood, "density = 1810.0", "density = nan")).find("'density': expected a finite number") != std::string::npos);
+  CHECK(error_of(replace(kGood, "radius = 1e-3", "radius = -1e-3")).find("'radius': expected a number > 0") != std::string::npos);
+  CHECK(error_of(replace(kGood, "poisson = 0.3", "poisson = 0.7")).find("'poisson'") != std::string::npos);
+  CHECK(error_of(replace(kGood, "restitution = 0.5", "restitution = 1.5")).find("'restitution'") != std::string::npos);
+  // references to unknown materials, bad enum, duplicated ids and pairs
+  CHECK(error_of(replace(kGood, "material = \"soil\"\nposition = [0.0, 0.0, 0.002]", "material = \"clay\"\nposition = [0.0, 0.0, 0.002]"))
+            .find("'material': expected the name of a [[materials]] entry") != std::string::npos);
+  CHECK(error_of(replace(kGood, "\"elastic_plastic\"", "\"sticky\"")).find("'rolling_model'") != std::string::npos);
+  CHECK(error_of(replace(kGood, "id = 7", "id = 1")).find("unique particle id") != std::string::npos);
+  CHECK(error_of(replace(kGood, "position = [0.003, 0.0, 0.002]", "position = [0.003, 0.0]")).find("3 numbers") != std::string::npos);
+  CHECK(error_of(std::string(kGood) + "\n[[interactions]]\na = \"soil\"\nb = \"soil\"\nrestitution = 0.4\n").find("defined twice") != std::string::npos);
+  // syntax errors carry the position too
+  m = error_of("[simulation]\ndt = = 1\n");
+  CHECK(m.find("trench_case_test.toml:2:") != std::string::npos);
+  CHECK(m.find("TOML syntax error") != std::string::npos);
+  // missing sections
+  CHECK(error_of("[[materials]]\nname = \"a\"\ndensity = 1.0\nshear_modulus = 1.0\npoisson = 0.3\n").find("missing [simulation]") != std::string::npos);
+}
+
+TEST_CASE("missing interactions are reported when the simulation starts", "[apps][case]") {
+  trench::cases::SceneCase sc;
+  std::string text = kGood;
+  auto a = text.find("[[interactions]]"), b = text.find("[[walls]]");
+  text.erase(a, b - a);
+  trench::cases::load_scene(write("trench_noint.toml", text), sc);
+  REQUIRE_THROWS_WITH(sc.sim.initialize(), Catch::Contains("no [[interactions]] entry for materials 'soil' and 'soil'"));
+}
+
+TEST_CASE("run folders appear only when complete", "[apps][output]") {
+  fs::path final_dir = fs::temp_directory_path() / "trench_run_output_test";
+  fs::remove_all(final_dir);
+  {
+    trench::RunOutput out(final_dir);
+    std::ofstream(out.file("a.txt")) << "x";
+    REQUIRE_FALSE(fs::exists(final_dir));   // not committed: nothing under the final name
+  }
+  REQUIRE_FALSE(fs::exists(final_dir));     // abandoned: the partial folder is gone too
+  {
+    trench::RunOutput out(final_dir);
+    std::ofstream(out.file("a.txt")) << "x";
+    out.commit();
+  }
+  REQUIRE(fs::exists(final_dir / "a.txt"));
+  {
+    trench::RunOutput out(final_dir);       // a second run replaces the first whole
+    std::ofstream(out.file("b.txt")) << "y";
+    out.commit();
+  }
+  REQUIRE(fs::exists(final_dir / "b.txt"));
+  REQUIRE_FALSE(fs::exists(final_dir / "a.txt"));
+  fs::remove_all(final_dir);
+}
