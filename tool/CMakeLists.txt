@@ -3,9 +3,10 @@
 add_library(trench_tool STATIC
   mesh.cpp
   contact_finder.cpp
-  shovel.cpp)
+  shovel.cpp
+  tool_contact.cpp)
 target_include_directories(trench_tool PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trench_tool PUBLIC Eigen3::Eigen PRIVATE assimp::assimp CGAL::CGAL)
+target_link_libraries(trench_tool PUBLIC trench_dem Eigen3::Eigen PRIVATE assimp::assimp CGAL::CGAL)
 
 # The shovel mesh generator lives with the meshes it writes (meshes/README.md).
 add_executable(gen-shovel ${PROJECT_SOURCE_DIR}/meshes/gen_shovel.cpp)
