@@ -121,12 +121,8 @@ int run_bench(const BenchOpts& o) {
   sim.params.threads = o.threads;
   const bool have_state = !o.settled.empty() && std::filesystem::exists(o.settled);
   if (have_state) {
-    dem::Simulation w1;   // the settled bed is always W1's
-    setup_workload(w1, "W1");
-    w1.params.threads = o.threads;
-    dem::read_checkpoint(o.settled, "bench-settled", w1);
-    sim.particles = w1.particles;
-    sim.initialize();
+    // the settled bed is always W1's; W2 has the same materials and switches cohesion on here
+    dem::read_checkpoint(o.settled, "bench-settled", sim);
     std::fprintf(stderr, "bench: loaded settled bed %s (%zu particles)\n", o.settled.c_str(), sim.particles.size());
   } else {
     if (!o.data.empty()) read_lammps_data(sim, o.data);

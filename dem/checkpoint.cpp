@@ -5,13 +5,14 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 namespace dem {
 
 namespace {
 constexpr char kMagic[8] = {'T', 'R', 'E', 'N', 'C', 'H', 'S', 'T'};
 
-std::uint64_t fnv1a(const std::string& s) {
+std::uint64_t fnv1a(std::string_view s) {
   std::uint64_t h = 1469598103934665603ULL;
   for (unsigned char c : s) {
     h ^= c;
@@ -36,7 +37,7 @@ struct Writer {
 };
 
 struct Reader {
-  const std::string& buf;
+  std::string_view buf;
   std::size_t pos = 0;
   std::string path;
   void need(std::size_t n) {
@@ -53,7 +54,7 @@ struct Reader {
   std::string str() {
     auto n = pod<std::uint64_t>();
     need(n);
-    std::string s = buf.substr(pos, n);
+    std::string s(buf.substr(pos, n));
     pos += n;
     return s;
   }
@@ -106,11 +107,12 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
 }
 
 std::string read_checkpoint(const std::string& path, const std::string& kind, Simulation& sim) {
-  std::ifstream f(path, std::ios::binary);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f) throw CheckpointError(path + ": cannot open state file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string all = ss.str();
+  std::string all(static_cast<std::size_t>(f.tellg()), '\0');
+  f.seekg(0);
+  f.read(all.data(), static_cast<std::streamsize>(all.size()));
+  if (!f) throw CheckpointError(path + ": cannot read state file");
   if (all.size() < 8 + 4 + 8 + 8 || std::memcmp(all.data(), kMagic, 8) != 0)
     throw CheckpointError(path + ": not a trench-simulation state file (bad magic)");
   std::uint32_t ver;
@@ -121,7 +123,7 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
     throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads version " +
                           std::to_string(kCheckpointVersion));
   if (all.size() != 20 + len + 8) throw CheckpointError(path + ": truncated or padded state file");
-  const std::string payload = all.substr(20, len);
+  const std::string_view payload = std::string_view(all).substr(20, len);
   std::uint64_t sum;
   std::memcpy(&sum, all.data() + 20 + len, 8);
   if (sum != fnv1a(payload)) throw CheckpointError(path + ": checksum mismatch (file corrupt)");
@@ -159,8 +161,10 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
   for (int m : p.material)
     if (m < 0 || m >= static_cast<int>(nm)) throw CheckpointError(path + ": particle with unknown material");
+  all.clear();
+  all.shrink_to_fit();
   try {
-    sim.restore(s);
+    sim.restore(std::move(s));
   } catch (const std::invalid_argument& e) {
     throw CheckpointError(path + ": " + e.what());
   }

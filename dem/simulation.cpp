@@ -194,34 +194,40 @@ void Simulation::rebuild(bool allow_sort) {
   }
   auto remap = [&](Index i) { return new_of_old.empty() ? i : new_of_old[i]; };
 
-  // 2. carry the history of touching pairs, bucketed by the lower new index
+  // 2. carry the history of touching pairs: (partner, old slot) bucketed by the lower new index;
+  //    two counting passes, 8 bytes per carried contact, the springs are copied from the old arrays
   struct Carry {
     Index hi;
-    Vec3 shear, roll;
-    unsigned char flags;
+    std::uint32_t old_k;
+    bool flip;   // the pair's first particle is now the second
   };
   std::vector<std::uint32_t> cstart(n + 1, 0);
   std::vector<Carry> carry;
-  {
-    std::vector<std::pair<Index, Carry>> tmp;
-    const std::size_t old_n = nl_.offset.empty() ? 0 : nl_.offset.size() - 1;
+  const std::size_t old_n = nl_.offset.empty() ? 0 : nl_.offset.size() - 1;
+  auto has_history = [&](std::uint32_t k) { return touching_[k] || (need_flags_ && flags_[k]); };
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::uint32_t> fill;
+    if (pass == 1) {
+      for (std::size_t i = 0; i < n; ++i) cstart[i + 1] += cstart[i];
+      carry.resize(cstart[n]);
+      fill.assign(cstart.begin(), cstart.end() - 1);
+    }
     for (std::size_t i = 0; i < old_n; ++i)
       for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
-        const bool has = touching_[k] || (need_flags_ && flags_[k]);
-        if (!has) continue;
-        Index a = remap(static_cast<Index>(i)), b = remap(nl_.nbr[k]);
-        // springs are stored from the first particle's side: negate them when the order flips
-        const double sign = a > b ? -1.0 : 1.0;
-        if (a > b) std::swap(a, b);
-        tmp.push_back({a, Carry{b, sign * shear_[k], need_roll_ ? Vec3(sign * roll_[k]) : Vec3::Zero(),
-                                need_flags_ ? flags_[k] : (unsigned char)0}});
+        if (!has_history(k)) continue;
+        const Index a = remap(static_cast<Index>(i)), b = remap(nl_.nbr[k]);
+        const Index lo = std::min(a, b), hi = std::max(a, b);
+        if (pass == 0) ++cstart[lo + 1];
+        else carry[fill[lo]++] = Carry{hi, k, a > b};
       }
-    for (auto& c : tmp) ++cstart[c.first + 1];
-    for (std::size_t i = 0; i < n; ++i) cstart[i + 1] += cstart[i];
-    carry.resize(tmp.size());
-    std::vector<std::uint32_t> fill(cstart.begin(), cstart.end() - 1);
-    for (auto& c : tmp) carry[fill[c.first]++] = c.second;
   }
+  // the old list's springs, kept until copied; a spring is stored from its first particle's side,
+  // so it is negated when the pair's order flips
+  std::vector<Vec3> old_shear, old_roll;
+  std::vector<unsigned char> old_flags;
+  old_shear.swap(shear_);
+  old_roll.swap(roll_);
+  old_flags.swap(flags_);
 
   // 3. new list
   if (brute_force_neighbors) {
@@ -250,10 +256,12 @@ void Simulation::rebuild(bool allow_sort) {
       const Index j = nl_.nbr[k];
       for (std::uint32_t c = cb; c < ce; ++c)
         if (carry[c].hi == j) {
-          shear_[k] = carry[c].shear;
+          const std::uint32_t ok = carry[c].old_k;
+          const double sign = carry[c].flip ? -1.0 : 1.0;
+          shear_[k] = sign * old_shear[ok];
           touching_[k] = 1;
-          if (need_roll_) roll_[k] = carry[c].roll;
-          if (need_flags_) flags_[k] = carry[c].flags;
+          if (need_roll_) roll_[k] = sign * old_roll[ok];
+          if (need_flags_) flags_[k] = old_flags[ok];
           break;
         }
     }
@@ -488,30 +496,33 @@ Simulation::State Simulation::capture() const {
   return s;
 }
 
-void Simulation::restore(const State& s) {
+void Simulation::restore(State s) {
   if (s.wall_point.size() != walls.size() || s.wall_shift.size() != walls.size())
     fail("checkpoint has " + std::to_string(s.wall_point.size()) + " walls, the case " + std::to_string(walls.size()));
   if (s.x_build.size() != s.particles.size()) fail("checkpoint: inconsistent particle arrays");
-  particles = s.particles;
+  std::vector<Vec3> f_saved = std::move(s.particles.f), t_saved = std::move(s.particles.t);
+  particles = std::move(s.particles);
+  particles.f.assign(particles.size(), Vec3::Zero());
+  particles.t.assign(particles.size(), Vec3::Zero());
   for (std::size_t k = 0; k < walls.size(); ++k) {
     walls[k].point = s.wall_point[k];
     walls[k].base = s.wall_base[k];
   }
   prepare();
   // rebuild the list exactly as it was built: from the positions of the last build
-  std::vector<Vec3> now = particles.x;
+  std::vector<Vec3> now = std::move(particles.x);
   particles.x = s.x_build;
   for (std::size_t k = 0; k < walls.size(); ++k) walls[k].translate(-s.wall_shift[k]);
   for (auto& L : wall_lists_) L = WallContactList{};
   nl_ = NeighborList{};
   rebuild(false);
-  particles.x = now;
+  particles.x = std::move(now);
   for (std::size_t k = 0; k < walls.size(); ++k) walls[k].translate(s.wall_shift[k]);
-  x_build_ = s.x_build;
+  x_build_ = std::move(s.x_build);
   wall_shift_ = s.wall_shift;
   restore_contacts(s.contacts);
-  particles.f = s.particles.f;
-  particles.t = s.particles.t;
+  particles.f = std::move(f_saved);
+  particles.t = std::move(t_saved);
   time = s.time;
   step_count = s.step_count;
   rebuilds = s.rebuilds;

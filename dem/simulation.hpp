@@ -116,7 +116,7 @@ class Simulation {
     std::vector<SavedContact> contacts;
   };
   State capture() const;
-  void restore(const State& s);   // materials, walls and params must already be set
+  void restore(State s);   // materials, walls and params must already be set
 
   // Neighbour list built by all-pairs search instead of the grid (tests only).
   bool brute_force_neighbors = false;
