@@ -1,6 +1,8 @@
 #include "apps/cmd_scene.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <memory>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include "apps/run_output.hpp"
 #include "apps/scene_case.hpp"
 #include "apps/summary.hpp"
+#include "dem/bonds.hpp"
 #include "trench_embedded_cases.hpp"
 
 namespace fs = std::filesystem;
@@ -62,6 +65,19 @@ int run_scene(const std::string& case_path, const std::string& case_text, const 
   if (threads_override > 0) sc.sim.params.threads = threads_override;
   dem::Simulation& sim = sc.sim;
   if (sim.particles.size() == 0) throw cases::CaseError(sc.path + ": the scene has no particles");
+  // Bonding V2: formed at bond_formation_time (default 0 when some interaction has bond parameters)
+  std::unique_ptr<dem::BondModel> bonds;
+  {
+    const double tb = sc.run.bond_formation_time;
+    const bool any = sim.materials.any_bond();
+    if (!std::isnan(tb) && tb >= 0 && !any)
+      throw cases::CaseError(sc.path + ": simulation.bond_formation_time is set but no [[interactions]] entry has bond parameters");
+    const double t_form = std::isnan(tb) ? (any ? 0.0 : -1.0) : tb;
+    if (t_form >= 0) {
+      bonds = std::make_unique<dem::BondModel>(sim, sc.run.seed);
+      bonds->set_formation_time(t_form);
+    }
+  }
   auto t0 = std::chrono::steady_clock::now();
   sim.initialize();
   const auto& ts = sim.time_step_report();
@@ -90,6 +106,9 @@ int run_scene(const std::string& case_path, const std::string& case_text, const 
   j["steps"] = sim.step_count;
   j["wall_seconds"] = wall_s;
   j["duration_s"] = sc.run.duration;
+  j["bonds_formed"] = bonds ? bonds->formed() : 0;
+  j["bonds_broken"] = bonds ? bonds->broken() : 0;
+  j["bonds_active"] = bonds ? bonds->active() : 0;
   write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
   write_file_atomic(out.file("case.toml"), source);
   out.commit();

@@ -27,6 +27,7 @@ void read_simulation(TableReader& r, dem::SimulationParams& p, RunControl& rc) {
   const long long se = r.integer("sort_every_rebuilds", 10);
   if (se < 0) r.fail("sort_every_rebuilds", "an integer >= 0");
   p.sort_every_rebuilds = static_cast<int>(se);
+  if (r.has("bond_formation_time")) rc.bond_formation_time = r.number("bond_formation_time");
 }
 
 void read_materials(const toml::array* a, const std::string& file, dem::MaterialTable& m) {

@@ -2,6 +2,7 @@
 // The explicit-scene case (`trench-simulation scene`): [simulation], [[materials]],
 // [[interactions]], [[particles]], [[walls]]. The section readers are shared with the other
 // case kinds (soil bin, trench, lab).
+#include <limits>
 #include <string>
 
 #include "apps/case_reader.hpp"
@@ -13,6 +14,9 @@ struct RunControl {
   double duration = 0;          // s
   double output_interval = 0;   // s (0 = only the final state)
   unsigned long long seed = 1;
+  // [simulation] bond_formation_time, s (Bonding V2): NaN = not given (then 0 when some interaction
+  // has bond parameters, else no bonds); < 0 = never.
+  double bond_formation_time = std::numeric_limits<double>::quiet_NaN();
 };
 
 void read_simulation(TableReader& r, dem::SimulationParams& p, RunControl& rc);

@@ -36,7 +36,9 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
     rep.limits.push_back({"rayleigh " + M.name, tr});
     rep.rayleigh = std::min(rep.rayleigh, tr);
   }
-  auto contact_limits = [&](const std::string& tag, const ContactLaw& L, double R, double mstar, double Iroll) {
+  // ra, rb: the smallest radii of the two materials; ma, mb their masses (rb = inf for a wall)
+  auto contact_limits = [&](const std::string& tag, const ContactLaw& L, double R, double mstar, double Iroll,
+                            double ra, double rb, double ma, double mb) {
     const double dmax = std::pow(15.0 * mstar * v * v / (16.0 * L.E_star * std::sqrt(R)), 0.4);
     const double a = std::sqrt(R * dmax);
     const double Sn = 2 * L.E_star * a, St = 8 * L.G_star * a;
@@ -47,15 +49,29 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
       rep.limits.push_back({"rolling " + tag, 2 * std::sqrt(Iroll / kr)});
     }
     if (L.bond.enabled) {
+      // Bonding V2 (dem/terms/bond_v2.hpp) between the smallest spheres of the two materials
+      // (bond stiffness ~ r^2, mass ~ r^3: the smallest give the shortest period).
+      //  axial    k = S_n A (+ Hertz in parallel when compressed) against m*
+      //  shear    k = S_t A (+ Mindlin) against m_t, 1/m_t = 1/m_a + 1/m_b + l_a^2/I_a + l_b^2/I_b
+      //           (the bond point moves by translation and by rotation about each centre; equal
+      //           spheres touching: m_t = m*/3.5)
+      //  twist    k = S_t J    against I* = 1/(1/I_a + 1/I_b), I = 2/5 m r^2 about the centres
+      //  bending  k = S_n J/2  against the same I* (antisymmetric rotation of the two spheres)
+      // with R_b = disk_scale x min(r_a, r_b), lever arms at the largest formation gap
+      // l = r + (f - 1)(r_a + r_b)/2 (f the contact radius factor), the stiffest spread 1 + s_k.
       const BondParams& b = L.bond;
       const double smax = 1 + b.stiffness_spread;
-      // the smallest particles give the smallest mass per bond stiffness (A ~ r^2, m ~ r^3)
-      const double Rb = b.disk_scale * R * 2;   // R = r for equal spheres of radius 2R*? see caller
+      const double Rb = b.disk_scale * std::min(ra, rb);
       const double A = std::numbers::pi * Rb * Rb, J = std::numbers::pi * std::pow(Rb, 4) / 2;
-      rep.limits.push_back({"bond axial " + tag, 2 * std::sqrt(mstar / (smax * b.normal_stiffness * A))});
-      rep.limits.push_back({"bond shear " + tag, 2 * std::sqrt(mstar / 3.5 / (smax * b.shear_stiffness * A))});
-      rep.limits.push_back({"bond twist " + tag, 2 * std::sqrt(Iroll / (smax * b.shear_stiffness * J))});
-      rep.limits.push_back({"bond bending " + tag, 2 * std::sqrt(Iroll / (smax * b.normal_stiffness * J / 2))});
+      const double Ia = 0.4 * ma * ra * ra, Ib = 0.4 * mb * rb * rb;
+      const double gap2 = 0.5 * std::max(0.0, b.contact_radius_factor - 1) * (ra + rb);
+      const double la = ra + gap2, lb = rb + gap2;
+      const double mt = 1 / (1 / ma + 1 / mb + la * la / Ia + lb * lb / Ib);
+      const double Ired = 1 / (1 / Ia + 1 / Ib);
+      rep.limits.push_back({"bond axial " + tag, 2 * std::sqrt(mstar / (smax * b.normal_stiffness * A + Sn))});
+      rep.limits.push_back({"bond shear " + tag, 2 * std::sqrt(mt / (smax * b.shear_stiffness * A + St))});
+      rep.limits.push_back({"bond twist " + tag, 2 * std::sqrt(Ired / (smax * b.shear_stiffness * J))});
+      rep.limits.push_back({"bond bending " + tag, 2 * std::sqrt(Ired / (smax * b.normal_stiffness * J / 2))});
     }
   };
   // particle-particle: the smallest spheres of each pair of materials present
@@ -68,7 +84,7 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
       const double mb = B.density * 4.0 / 3 * std::numbers::pi * rb * rb * rb;
       const double R = ra * rb / (ra + rb), ms = ma * mb / (ma + mb);
       const double Ia = 0.4 * ma * ra * ra + ma * ra * ra, Ib = 0.4 * mb * rb * rb + mb * rb * rb;
-      contact_limits(A.name + "-" + B.name, mats.law(a, b), R, ms, 1 / (1 / Ia + 1 / Ib));
+      contact_limits(A.name + "-" + B.name, mats.law(a, b), R, ms, 1 / (1 / Ia + 1 / Ib), ra, rb, ma, mb);
     }
   // particle-wall
   std::map<int, bool> wall_mats;
@@ -80,7 +96,7 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
       const double r = sa.r_min, m = A.density * 4.0 / 3 * std::numbers::pi * r * r * r;
       ContactLaw L = mats.law(a, wm);
       L.bond.enabled = false;   // walls are never bonded
-      contact_limits(A.name + "-" + mats.material(wm).name + " (wall)", L, r, m, 1.4 * m * r * r);
+      contact_limits(A.name + "-" + mats.material(wm).name + " (wall)", L, r, m, 1.4 * m * r * r, r, r, m, m);
     }
   rep.stable = std::numeric_limits<double>::infinity();
   for (const auto& l : rep.limits)

@@ -29,6 +29,19 @@ const std::vector<TermInfo>& registry() {
         {"rolling_damping", "-", "viscous damping ratio eta_r"}},
        {"roll (Vec3, N m)"}, {"rolling:constant_torque"},
        "Ai et al. 2011 model C: k_r = 2.25 k_n mu_r^2 R*^2, |M| <= mu_r R* F_n"},
+      {"bond", "bonding_v2", "dem/terms/bond_v2.hpp",
+       {{"bond_normal_stiffness", "N/m^3", "normal stiffness per unit area S_n"},
+        {"bond_shear_stiffness", "N/m^3", "shear stiffness per unit area S_t"},
+        {"bond_normal_strength", "Pa", "normal (tensile) strength sigma_max"},
+        {"bond_shear_strength", "Pa", "shear strength tau_max"},
+        {"bond_disk_scale", "-", "R_b = bond_disk_scale x min(r_i, r_j)"},
+        {"bond_contact_radius_factor", "-", "bonds form where distance <= (r_i + r_j) x factor"},
+        {"bond_stiffness_spread", "-", "uniform +-fraction of S_n, S_t per bond (seeded)"},
+        {"bond_strength_spread", "-", "uniform +-fraction of sigma_max, tau_max per bond (seeded)"}},
+       {"axis (Vec3, -)", "Fn (Vec3, N)", "Ft (Vec3, N)", "Mn (Vec3, N m)", "Mt (Vec3, N m)"}, {},
+       "Potyondy & Cundall 2004 parallel bond; paper Eq. (3)-(10): dFn = -v_n S_n A dt, dFt = -v_t S_t A dt, "
+       "dMn = -w_n S_t J dt, dMt = -w_t S_n J/2 dt, A = pi R_b^2, J = pi R_b^4/2; break at "
+       "sigma_max < Fn/A + 2 Mt R_b/J or tau_max < Ft/A + Mn R_b/J"},
   };
   return table;
 }
