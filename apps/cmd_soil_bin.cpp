@@ -1,0 +1,105 @@
+#include "apps/cmd_soil_bin.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "apps/cmd_scene.hpp"   // exit_code()
+#include "apps/progress.hpp"
+#include "apps/run_output.hpp"
+#include "apps/soil_bin_case.hpp"
+#include "apps/summary.hpp"
+#include "dem/soil_bin.hpp"
+
+#if __has_include("dem/bonds.hpp")
+#include "dem/bonds.hpp"
+#define TRENCH_CMD_SOIL_BIN_BONDS 1
+#else
+#define TRENCH_CMD_SOIL_BIN_BONDS 0
+#endif
+
+namespace trench::apps {
+
+int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override) {
+  cases::SoilBinCase sc;
+  cases::load_soil_bin_case(case_path, sc);
+  std::string source;
+  {
+    std::ifstream f(case_path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    source = ss.str();
+  }
+  dem::SoilBinSpec& spec = sc.spec;
+  if (threads_override > 0) spec.threads = threads_override;
+  dem::Simulation sim;
+  dem::BondModel* bonds = nullptr;
+#if TRENCH_CMD_SOIL_BIN_BONDS
+  std::unique_ptr<dem::BondModel> bond_model;
+  if (spec.form_bonds) {
+    bond_model = std::make_unique<dem::BondModel>(sim, spec.seed);
+    bonds = bond_model.get();
+  }
+#else
+  if (spec.form_bonds) {
+    std::fprintf(stderr, "soil-bin: warning: this build has no Bonding V2 model; building an unbonded bed\n");
+    spec.form_bonds = false;
+  }
+#endif
+  std::fprintf(stderr, "soil-bin: %g x %g x %g m, %zu layers, diameter %.3g mm%s, seed %llu, %d thread(s)\n", spec.length,
+               spec.width, spec.depth, spec.layers.size(), 1e3 * spec.mean_diameter(),
+               spec.coarse_grain_diameter > 0 ? " (coarse grained)" : "", static_cast<unsigned long long>(spec.seed),
+               spec.threads);
+  std::unique_ptr<Progress> prog;
+  std::string stage;
+  auto on_progress = [&](const dem::SoilBinProgress& p) {
+    if (p.stage != stage) {
+      if (prog) prog->finish(p.time, p.stage_steps);
+      stage = p.stage;
+      char label[160];
+      std::snprintf(label, sizeof label, "soil-bin %s (%zu particles)", p.stage.c_str(), p.particles);
+      prog = std::make_unique<Progress>(label, p.max_steps * sim.params.dt);
+    }
+    // the fraction shown is of the stage's step cap; the stage ends earlier once it is quiet
+    prog->update(p.stage_steps * sim.params.dt, p.stage_steps);
+  };
+  const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds, on_progress);
+  if (prog) prog->finish(rep.stages.empty() ? 0.0 : rep.stages.back().steps * sim.params.dt,
+                         rep.stages.empty() ? 0 : rep.stages.back().steps);
+  RunOutput out(out_dir);
+  dem::save_soil_bin(out.file("soil_bin.bin").string(), sim, bonds, spec);
+  nlohmann::json j;
+  j["case"] = sc.path;
+  j["soil_bin"] = soil_bin_report_json(spec, rep);
+  j["simulation"] = simulation_summary(sim);
+  j["state_file"] = "soil_bin.bin";
+  write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
+  write_file_atomic(out.file("case.toml"), source);
+  out.commit();
+  std::fprintf(stderr,
+               "soil-bin: %zu particles (%zu generated, %zu trimmed), %lld steps = %.3g s simulated in %.1f s; "
+               "dt = %.3g s = %.3f x Rayleigh; coordination %.2f; bonds %zu formed, %zu active (%.2f per particle)\n",
+               rep.particles, rep.generated, rep.trimmed, rep.settle_steps, rep.settle_time, rep.wall_seconds, rep.dt,
+               rep.rayleigh > 0 ? rep.dt / rep.rayleigh : 0.0, rep.mean_coordination, rep.bonds_formed, rep.bonds_active,
+               rep.bonds_per_particle);
+  for (const auto& L : rep.layers)
+    std::fprintf(stderr, "soil-bin:   %-8s %6zu particles, bulk density %.0f kg/m^3, solid fraction %.3f, coordination %.2f\n",
+                 L.name.c_str(), L.particles, L.bulk_density, L.solid_fraction, L.mean_coordination);
+  std::fprintf(stderr, "soil-bin: wrote %s\n", out.final_dir().c_str());
+  return 0;
+}
+
+void register_soil_bin(CLI::App& app) {
+  auto* sub = app.add_subcommand("soil-bin", "Build a settled, levelled, bonded stratified soil bin and save its state");
+  auto* case_path = new std::string;
+  auto* out = new std::string("out/soil_bin");
+  auto* threads = new int(0);
+  sub->add_option("--case", *case_path, "soil-bin case file (TOML, a [soil_bin] table)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--out", *out, "output folder (written atomically): soil_bin.bin, summary.json, case.toml");
+  sub->add_option("--threads", *threads, "override soil_bin.threads")->check(CLI::Range(1, 256));
+  sub->callback([=] { exit_code() = run_soil_bin(*case_path, *out, *threads); });
+}
+
+}  // namespace trench::apps

@@ -1,0 +1,12 @@
+#pragma once
+#include <CLI/CLI.hpp>
+#include <string>
+
+namespace trench::apps {
+// `trench-simulation soil-bin --case FILE.toml --out DIR [--threads N]`: builds the stratified
+// soil bin of the case's [soil_bin] table, writes DIR/soil_bin.bin (state file, kind
+// "soil-bin"), DIR/summary.json and DIR/case.toml.
+void register_soil_bin(CLI::App& app);
+// Returns 0 on success; throws CaseError / SoilBinError / std::exception on failure.
+int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override);
+}  // namespace trench::apps

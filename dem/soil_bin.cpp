@@ -1,0 +1,838 @@
+#include "dem/soil_bin.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <tuple>
+
+#include "dem/checkpoint.hpp"
+#include "dem/timestep.hpp"
+
+#if __has_include("dem/bonds.hpp")
+#include "dem/bonds.hpp"
+#define TRENCH_SOIL_BIN_HAVE_BONDS 1
+#else
+#define TRENCH_SOIL_BIN_HAVE_BONDS 0
+#endif
+
+namespace dem {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("soil_bin." + what); }
+
+// Portable random numbers (the standard distributions differ between libraries).
+struct Rng {
+  std::uint64_t s;
+  explicit Rng(std::uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ULL + 0xD1B54A32D192ED03ULL) {}
+  std::uint64_t next() {   // splitmix64
+    std::uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }   // [0, 1)
+  double normal() {   // Box-Muller, one value per call
+    double u1 = uniform();
+    while (u1 <= 0) u1 = uniform();
+    const double u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+  }
+};
+
+// Per-cell highest particle centre over an xy grid of cells about 2 d_max wide.
+struct SurfaceStats {
+  double mean = 0, min = 0, p10 = 0;
+};
+SurfaceStats surface_stats(const SoilBinSpec& spec, const ParticleStore& p, double dmax) {
+  const int nx = std::max(1, static_cast<int>(spec.length / (2 * dmax)));
+  const int ny = std::max(1, static_cast<int>(spec.width / (2 * dmax)));
+  std::vector<double> top(static_cast<std::size_t>(nx) * ny, -spec.depth);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    int cx = static_cast<int>(p.x[i].x() / spec.length * nx);
+    int cy = static_cast<int>((p.x[i].y() + 0.5 * spec.width) / spec.width * ny);
+    cx = std::clamp(cx, 0, nx - 1);
+    cy = std::clamp(cy, 0, ny - 1);
+    double& t = top[static_cast<std::size_t>(cy) * nx + cx];
+    t = std::max(t, p.x[i].z());
+  }
+  SurfaceStats s;
+  double sum = 0;
+  for (double t : top) sum += t;
+  s.mean = sum / top.size();
+  std::vector<double> sorted = top;
+  std::sort(sorted.begin(), sorted.end());
+  s.min = sorted.front();
+  s.p10 = sorted[sorted.size() / 10];
+  return s;
+}
+
+// Changes the particle set of an initialised simulation through capture()/restore(): the
+// neighbour list and contact history are rebuilt by particle id, so adding, removing or
+// re-materialising particles never leaves stale indices behind.
+template <class F>
+void edit_state(Simulation& sim, F&& edit) {
+  if (!sim.initialized()) {
+    Simulation::State s;
+    s.particles = std::move(sim.particles);
+    s.x_build = s.particles.x;
+    edit(s);
+    sim.particles = std::move(s.particles);
+    sim.invalidate_lists();
+    return;
+  }
+  Simulation::State s = sim.capture();
+  edit(s);
+  sim.restore(s);
+}
+
+void remove_from_state(Simulation::State& s, const std::vector<char>& drop) {
+  std::vector<Id> gone;
+  for (std::size_t i = 0; i < drop.size(); ++i)
+    if (drop[i]) gone.push_back(s.particles.id[i]);
+  if (gone.empty()) return;
+  std::sort(gone.begin(), gone.end());
+  auto is_gone = [&](Id id) { return id >= 0 && std::binary_search(gone.begin(), gone.end(), id); };
+  s.particles.remove_if(drop);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < drop.size(); ++i)
+    if (!drop[i]) s.x_build[k++] = s.x_build[i];
+  s.x_build.resize(k);
+  std::vector<Simulation::SavedContact> keep;
+  for (const auto& c : s.contacts)
+    if (!is_gone(c.a) && !is_gone(c.b)) keep.push_back(c);
+  s.contacts = std::move(keep);
+}
+
+std::string fmt(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+void summary_interaction(std::ostringstream& os, const std::string& key, const InteractionParams& p) {
+  os << key << ".restitution = " << fmt(p.restitution) << "\n";
+  os << key << ".static_friction = " << fmt(p.static_friction) << "\n";
+  os << key << ".rolling_friction = " << fmt(p.rolling_friction) << "\n";
+  os << key << ".rolling_model = " << to_string(p.rolling_model) << "\n";
+  os << key << ".rolling_damping = " << fmt(p.rolling_damping) << "\n";
+  os << key << ".surface_energy = " << fmt(p.surface_energy) << "\n";
+  os << key << ".damping_model = " << (p.damping_rule == DampingRule::Edem ? "edem" : "exact") << "\n";
+  os << key << ".bond = " << (p.bond.enabled ? "true" : "false") << "\n";
+  if (p.bond.enabled) {
+    const BondParams& b = p.bond;
+    os << key << ".bond_normal_stiffness = " << fmt(b.normal_stiffness) << "\n";
+    os << key << ".bond_shear_stiffness = " << fmt(b.shear_stiffness) << "\n";
+    os << key << ".bond_normal_strength = " << fmt(b.normal_strength) << "\n";
+    os << key << ".bond_shear_strength = " << fmt(b.shear_strength) << "\n";
+    os << key << ".bond_disk_scale = " << fmt(b.disk_scale) << "\n";
+    os << key << ".bond_contact_radius_factor = " << fmt(b.contact_radius_factor) << "\n";
+    os << key << ".bond_stiffness_spread = " << fmt(b.stiffness_spread) << "\n";
+    os << key << ".bond_strength_spread = " << fmt(b.strength_spread) << "\n";
+  }
+}
+
+// Pairs whose bonded interaction allows a bond at their present distance:
+// |x_i - x_j| <= (r_i + r_j) x contact_radius_factor (the formation rule of dem/bonds.hpp),
+// counted independently of the bond model with a cell grid.
+std::size_t count_rule_pairs(const Simulation& sim) {
+  const ParticleStore& p = sim.particles;
+  const std::size_t n = p.size();
+  if (n < 2) return 0;
+  double rmax = 0, fmax = 1;
+  for (double r : p.radius) rmax = std::max(rmax, r);
+  const int nm = sim.materials.size();
+  for (int a = 0; a < nm; ++a)
+    for (int b = 0; b < nm; ++b)
+      if (sim.materials.has_interaction(a, b) && sim.materials.law(a, b).bond.enabled)
+        fmax = std::max(fmax, sim.materials.law(a, b).bond.contact_radius_factor);
+  const double h = 2 * rmax * fmax;
+  Vec3 lo = p.x[0];
+  for (const auto& x : p.x) lo = lo.cwiseMin(x);
+  using Key = std::tuple<long, long, long>;
+  auto cell_of = [&](const Vec3& x) {
+    return Key{static_cast<long>(std::floor((x.x() - lo.x()) / h)), static_cast<long>(std::floor((x.y() - lo.y()) / h)),
+               static_cast<long>(std::floor((x.z() - lo.z()) / h))};
+  };
+  std::map<Key, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < n; ++i) cells[cell_of(p.x[i])].push_back(i);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [cx, cy, cz] = cell_of(p.x[i]);
+    for (long dx = -1; dx <= 1; ++dx)
+      for (long dy = -1; dy <= 1; ++dy)
+        for (long dz = -1; dz <= 1; ++dz) {
+          auto it = cells.find(Key{cx + dx, cy + dy, cz + dz});
+          if (it == cells.end()) continue;
+          for (std::size_t j : it->second) {
+            if (j <= i) continue;
+            const ContactLaw& L = sim.materials.law(p.material[i], p.material[j]);
+            if (!L.bond.enabled) continue;
+            const double lim = (p.radius[i] + p.radius[j]) * L.bond.contact_radius_factor;
+            if ((p.x[i] - p.x[j]).squaredNorm() <= lim * lim) ++count;
+          }
+        }
+  }
+  return count;
+}
+
+constexpr char kExtraMagic[8] = {'S', 'O', 'I', 'L', 'B', 'I', 'N', '1'};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Defaults: Hao et al. (2025), Table 7 (calibrated), Table 1 centre (non-significant factors),
+// Section 2.1 (density 1810 kg/m^3, moisture, 2.5 mm mean diameter, layer depths).
+
+SoilLayerSpec SoilBinSpec::paper_layer(const std::string& name) {
+  SoilLayerSpec L;
+  L.name = name;
+  int k;
+  if (name == "surface") k = 0;
+  else if (name == "middle") k = 1;
+  else if (name == "deep") k = 2;
+  else throw std::invalid_argument("soil_bin: '" + name + "' is not one of the paper's layers (surface, middle, deep)");
+  const double top[] = {0.0, 0.06, 0.15}, bottom[] = {0.06, 0.15, 0.21};
+  const double moisture[] = {6.43, 12.19, 11.28};                 // %, Section 2.1
+  const double rolling_ss[] = {0.2, 0.198, 0.184};                // Table 7
+  const double static_steel[] = {0.396, 0.385, 0.366};            // Table 7
+  const double gamma[] = {9.981, 7.078, 8.489};                   // J/m^2, Table 7
+  const double Sn[] = {1.703e8, 5.76e8, 7.731e8};                 // N/m^3, Table 7
+  const double St[] = {4.724e8, 5.223e8, 2.403e8};                // N/m^3, Table 7
+  const double sig[] = {4.893e7, 4.373e7, 1.468e7};               // Pa, Table 7
+  const double tau[] = {1.484e7, 1.736e7, 6.601e7};               // Pa, Table 7
+  L.top = top[k];
+  L.bottom = bottom[k];
+  L.moisture = moisture[k];
+  L.soil.name = "soil_" + name;
+  L.soil.density = 1810;          // Section 2.1: one density for all layers
+  // Not in the paper (our choice, DESIGN.md §5): G = 1e7 Pa, nu = 0.3. See the header for the
+  // effect on the time step.
+  L.soil.shear_modulus = 1e7;
+  L.soil.poisson = 0.3;
+  InteractionParams& ss = L.soil_soil;
+  ss.restitution = 0.5;           // Table 1 centre (X1 not significant)
+  ss.static_friction = 0.6;       // Table 1 centre (X2)
+  ss.rolling_friction = rolling_ss[k];
+  ss.rolling_model = RollingModel::ConstantTorque;   // EDEM's standard rolling friction
+  ss.surface_energy = gamma[k];
+  ss.damping_rule = DampingRule::Edem;               // DESIGN.md §5: beta = ln e / sqrt(ln^2 e + pi^2)
+  ss.bond.enabled = true;
+  ss.bond.normal_stiffness = Sn[k];
+  ss.bond.shear_stiffness = St[k];
+  ss.bond.normal_strength = sig[k];
+  ss.bond.shear_strength = tau[k];
+  ss.bond.disk_scale = 1.0;
+  // Bonds form between touching particles and across the small gaps a settled cohesive bed
+  // leaves: distance <= 1.02 (r_i + r_j). The paper's Eq. (1) only asks for a contact radius
+  // >= r + alpha_f, and alpha_f (JKR separation) is ~1e-6 m here, so the 2 % is our choice.
+  ss.bond.contact_radius_factor = 1.02;
+  InteractionParams& st = L.soil_steel;
+  st.restitution = 0.35;          // Table 1 centre (X4)
+  st.static_friction = static_steel[k];
+  st.rolling_friction = 0.3;      // Table 1 centre (X6)
+  st.rolling_model = RollingModel::ConstantTorque;
+  st.surface_energy = 0;          // the paper gives no soil-steel adhesion
+  st.damping_rule = DampingRule::Edem;
+  return L;
+}
+
+SoilBinSpec SoilBinSpec::paper_defaults() {
+  SoilBinSpec s;
+  for (const char* n : {"surface", "middle", "deep"}) s.layers.push_back(paper_layer(n));
+  s.steel.name = "steel";
+  s.steel.density = 7850;
+  s.steel.shear_modulus = 7.9e10;
+  s.steel.poisson = 0.3;
+  return s;
+}
+
+double SoilBinSpec::mean_diameter() const { return coarse_grain_diameter > 0 ? coarse_grain_diameter : diameter_mean; }
+double SoilBinSpec::std_diameter() const {
+  return coarse_grain_diameter > 0 ? diameter_std * coarse_grain_diameter / diameter_mean : diameter_std;
+}
+double SoilBinSpec::min_diameter() const { return mean_diameter() - truncation * std_diameter(); }
+double SoilBinSpec::max_diameter() const { return mean_diameter() + truncation * std_diameter(); }
+
+int SoilBinSpec::layer_index(const std::string& name) const {
+  for (std::size_t k = 0; k < layers.size(); ++k)
+    if (layers[k].name == name) return static_cast<int>(k);
+  return -1;
+}
+
+int SoilBinSpec::layer_of_depth(double d) const {
+  for (std::size_t k = 0; k < layers.size(); ++k)
+    if (d < layers[k].bottom) return static_cast<int>(k);
+  return static_cast<int>(layers.size()) - 1;
+}
+
+void SoilBinSpec::validate() const {
+  auto pos = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!pos(length)) bad("length must be > 0 m");
+  if (!pos(width)) bad("width must be > 0 m");
+  if (!pos(depth)) bad("depth must be > 0 m");
+  if (!pos(diameter_mean)) bad("particle_diameter_mean must be > 0 m");
+  if (!(std::isfinite(diameter_std) && diameter_std >= 0)) bad("particle_diameter_std must be >= 0 m");
+  if (!(std::isfinite(truncation) && truncation >= 0)) bad("truncation must be >= 0 (in standard deviations)");
+  if (!(std::isfinite(coarse_grain_diameter) && coarse_grain_diameter >= 0)) bad("coarse_grain_diameter must be >= 0 m");
+  if (!(min_diameter() > 0))
+    bad("truncation: mean - truncation x std must stay > 0 (got " + std::to_string(min_diameter()) + " m)");
+  if (max_diameter() * 3 > std::min({length, width, depth}))
+    bad("particle_diameter: the largest particle (" + std::to_string(max_diameter()) +
+        " m) must be smaller than a third of the bin's smallest dimension");
+  if (!(std::isfinite(lattice_gap) && lattice_gap >= 0 && lattice_gap < 1)) bad("lattice_gap must be in [0, 1)");
+  if (!(packing_estimate > 0.05 && packing_estimate < 0.74)) bad("packing_estimate must be in (0.05, 0.74)");
+  if (!(std::isfinite(overfill_height) && overfill_height >= 0)) bad("overfill_height must be >= 0 m");
+  if (!(std::isfinite(settle_ke_per_particle) && settle_ke_per_particle >= 0)) bad("settle_ke_per_particle must be >= 0 J");
+  if (!pos(settle_speed)) bad("settle_speed must be > 0 m/s");
+  if (settle_max_steps < 1) bad("settle_max_steps must be >= 1");
+  if (check_every < 1) bad("check_every must be >= 1");
+  if (!(std::isfinite(resettle_time) && resettle_time >= 0)) bad("resettle_time must be >= 0 s");
+  if (!(std::isfinite(relax_time) && relax_time >= 0)) bad("relax_time must be >= 0 s");
+  if (!(std::isfinite(dt) && dt >= 0)) bad("dt must be >= 0 s (0 = automatic)");
+  if (!(rayleigh_fraction > 0 && rayleigh_fraction <= 1)) bad("rayleigh_fraction must be in (0, 1]");
+  if (threads < 1 || threads > 256) bad("threads must be in [1, 256]");
+  if (!gravity.allFinite()) bad("gravity must be finite");
+  if (!(std::isfinite(skin) && skin >= 0)) bad("skin must be >= 0 m");
+  if (!pos(max_impact_velocity)) bad("max_impact_velocity must be > 0 m/s");
+  if (layers.empty()) bad("layers: at least one layer");
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    const SoilLayerSpec& L = layers[k];
+    const std::string w = "layers." + std::to_string(k) + " ('" + L.name + "')";
+    if (L.name.empty()) bad("layers." + std::to_string(k) + ": a layer needs a name");
+    for (std::size_t j = 0; j < k; ++j)
+      if (layers[j].name == L.name) bad(w + ": layer names must be unique");
+    if (!(L.bottom > L.top)) bad(w + ": bottom must be deeper than top");
+    const double expect_top = k == 0 ? 0.0 : layers[k - 1].bottom;
+    if (std::abs(L.top - expect_top) > 1e-12)
+      bad(w + ".top: layers must be contiguous from the surface down (expected top = " + fmt(expect_top) + ")");
+    if (k + 1 == layers.size() && std::abs(L.bottom - depth) > 1e-12)
+      bad(w + ".bottom: the deepest layer must end at the bin depth " + fmt(depth) + " m");
+    if (L.soil.name.empty()) bad(w + ".material: a material name");
+    if (L.soil.name == steel.name) bad(w + ".material: must differ from the wall material '" + steel.name + "'");
+    for (std::size_t j = 0; j < k; ++j)
+      if (layers[j].soil.name == L.soil.name) bad(w + ".material: every layer needs its own material name");
+    if (L.soil_steel.bond.enabled) bad(w + ": soil-steel contacts cannot be bonded");
+  }
+  for (const auto& c : cross) {
+    if (layer_index(c.a) < 0 || layer_index(c.b) < 0 || c.a == c.b)
+      bad("cross_layers: '" + c.a + "'-'" + c.b + "' must name two different layers");
+  }
+}
+
+InteractionParams mix_interactions(const InteractionParams& a, const InteractionParams& b) {
+  auto am = [](double x, double y) { return 0.5 * (x + y); };
+  auto gm = [](double x, double y) { return std::sqrt(x * y); };
+  InteractionParams p = a;
+  p.restitution = am(a.restitution, b.restitution);
+  p.static_friction = am(a.static_friction, b.static_friction);
+  p.rolling_friction = am(a.rolling_friction, b.rolling_friction);
+  p.rolling_damping = am(a.rolling_damping, b.rolling_damping);
+  p.surface_energy = gm(a.surface_energy, b.surface_energy);
+  p.bond.enabled = a.bond.enabled && b.bond.enabled;
+  if (p.bond.enabled) {
+    p.bond.normal_stiffness = gm(a.bond.normal_stiffness, b.bond.normal_stiffness);
+    p.bond.shear_stiffness = gm(a.bond.shear_stiffness, b.bond.shear_stiffness);
+    p.bond.normal_strength = std::min(a.bond.normal_strength, b.bond.normal_strength);
+    p.bond.shear_strength = std::min(a.bond.shear_strength, b.bond.shear_strength);
+    p.bond.disk_scale = am(a.bond.disk_scale, b.bond.disk_scale);
+    p.bond.contact_radius_factor = am(a.bond.contact_radius_factor, b.bond.contact_radius_factor);
+    p.bond.stiffness_spread = am(a.bond.stiffness_spread, b.bond.stiffness_spread);
+    p.bond.strength_spread = am(a.bond.strength_spread, b.bond.strength_spread);
+  } else {
+    p.bond = BondParams{};
+  }
+  return p;
+}
+
+SoilBinSetup setup_soil_bin(const SoilBinSpec& spec, Simulation& sim) {
+  spec.validate();
+  if (sim.particles.size() != 0 || sim.materials.size() != 0 || !sim.walls.empty())
+    throw std::invalid_argument("soil bin: the simulation must be empty (no particles, materials or walls)");
+  SoilBinSetup su;
+  for (const auto& L : spec.layers) su.layer_material.push_back(sim.materials.add_material(L.soil));
+  su.steel = sim.materials.add_material(spec.steel);
+  const int n = static_cast<int>(spec.layers.size());
+  for (int a = 0; a < n; ++a) {
+    sim.materials.set_interaction(su.layer_material[a], su.layer_material[a], spec.layers[a].soil_soil);
+    sim.materials.set_interaction(su.layer_material[a], su.steel, spec.layers[a].soil_steel);
+    for (int b = a + 1; b < n; ++b)
+      sim.materials.set_interaction(su.layer_material[a], su.layer_material[b],
+                                    mix_interactions(spec.layers[a].soil_soil, spec.layers[b].soil_soil));
+  }
+  for (const auto& c : spec.cross)
+    sim.materials.set_interaction(su.layer_material[spec.layer_index(c.a)], su.layer_material[spec.layer_index(c.b)],
+                                  c.params);
+  // walls: ends, sides, bottom (planes facing into the bin); no lid
+  const double L = spec.length, hw = 0.5 * spec.width, D = spec.depth;
+  auto plane = [&](const char* name, Vec3 p, Vec3 nrm) {
+    Wall w;
+    w.name = name;
+    w.type = WallType::Plane;
+    w.material = su.steel;
+    w.point = p;
+    w.normal = nrm;
+    sim.walls.push_back(w);
+  };
+  plane("bin_start", Vec3(0, 0, 0), Vec3(1, 0, 0));
+  plane("bin_end", Vec3(L, 0, 0), Vec3(-1, 0, 0));
+  plane("bin_right", Vec3(0, -hw, 0), Vec3(0, 1, 0));
+  plane("bin_left", Vec3(0, hw, 0), Vec3(0, -1, 0));
+  plane("bin_bottom", Vec3(0, 0, -D), Vec3(0, 0, 1));
+  // params; the time step from one smallest particle per layer
+  SimulationParams& P = sim.params;
+  P.gravity = spec.gravity;
+  P.threads = spec.threads;
+  P.max_impact_velocity = spec.max_impact_velocity;
+  P.skin = spec.skin > 0 ? spec.skin : 0.2 * spec.max_diameter();
+  ParticleStore probe;
+  for (int a = 0; a < n; ++a)
+    probe.add(a + 1, 0.5 * spec.min_diameter(), spec.layers[a].soil.density, su.layer_material[a], Vec3(0.5 * L, 0, -0.5 * D));
+  su.time_step = compute_time_step_report(probe, sim.materials, sim.walls, 1.0, P.max_impact_velocity);
+  if (spec.dt > 0) {
+    P.dt = spec.dt;
+  } else {
+    P.dt = std::min(spec.rayleigh_fraction * su.time_step.rayleigh, 0.9 * P.time_step_fraction * su.time_step.stable);
+  }
+  su.time_step.dt = P.dt;
+  return su;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+struct Builder {
+  const SoilBinSpec& spec;
+  Simulation& sim;
+  const SoilBinProgressFn& progress;
+  SoilBinReport& rep;
+  SoilBinSetup su;
+  Rng rng;
+  Id next_id = 1;
+  double threshold = 0;
+
+  Builder(const SoilBinSpec& s, Simulation& m, const SoilBinProgressFn& p, SoilBinReport& r)
+      : spec(s), sim(m), progress(p), rep(r), rng(s.seed) {}
+
+  double diameter() {
+    const double mu = spec.mean_diameter(), sd = spec.std_diameter();
+    if (sd <= 0) return mu;
+    for (;;) {
+      const double z = rng.normal();
+      if (std::abs(z) <= spec.truncation) return mu + sd * z;
+    }
+  }
+  // E[pi d^3 / 6] of the (untruncated) normal: pi/6 (mu^3 + 3 mu sd^2)
+  double mean_particle_volume() const {
+    const double mu = spec.mean_diameter(), sd = spec.std_diameter();
+    return std::numbers::pi / 6.0 * (mu * mu * mu + 3 * mu * sd * sd);
+  }
+
+  // A jittered lattice of `count` particles of layer k above z0.
+  std::size_t generate(int k, std::size_t count, double z0) {
+    const double dmax = spec.max_diameter();
+    const double s = dmax * (1 + spec.lattice_gap);
+    const int nx = std::max(1, static_cast<int>(spec.length / s));
+    const int ny = std::max(1, static_cast<int>(spec.width / s));
+    const double sx = spec.length / nx, sy = spec.width / ny, sz = s;
+    const std::size_t per_level = static_cast<std::size_t>(nx) * ny;
+    const std::size_t levels = (count + per_level - 1) / per_level;
+    const int mat = su.layer_material[k];
+    const double rho = spec.layers[k].soil.density;
+    std::size_t made = 0;
+    edit_state(sim, [&](Simulation::State& st) {
+      for (std::size_t lv = 0; lv < levels; ++lv) {
+        std::vector<std::size_t> sites(per_level);
+        for (std::size_t q = 0; q < per_level; ++q) sites[q] = q;
+        const std::size_t take = std::min(per_level, count - made);
+        if (take < per_level)   // partial top level: random sites (Fisher-Yates on the seed)
+          for (std::size_t q = per_level - 1; q > 0; --q) std::swap(sites[q], sites[static_cast<std::size_t>(rng.uniform() * (q + 1))]);
+        for (std::size_t q = 0; q < take; ++q) {
+          const std::size_t site = sites[q];
+          const int ix = static_cast<int>(site % nx), iy = static_cast<int>(site / nx);
+          const double d = diameter();
+          auto jit = [&](double cell) { return (rng.uniform() - 0.5) * std::max(0.0, cell - d); };
+          const Vec3 x(sx * (ix + 0.5) + jit(sx), -0.5 * spec.width + sy * (iy + 0.5) + jit(sy),
+                       z0 + sz * (lv + 0.5) + jit(sz));
+          st.particles.add(next_id++, 0.5 * d, rho, mat, x, Vec3::Zero(), Vec3::Zero(), k);
+          st.particles.f.back() = st.particles.mass.back() * sim.params.gravity;
+          st.x_build.push_back(x);
+          ++made;
+        }
+      }
+    });
+    rep.generated += made;
+    return made;
+  }
+
+  double ke_per_particle() const {
+    return sim.particles.size() ? sim.kinetic_energy() / static_cast<double>(sim.particles.size()) : 0.0;
+  }
+
+  // Steps until min_time has passed and the kinetic energy per particle is below the threshold.
+  SoilStageReport settle(const std::string& name, double min_time, std::size_t added) {
+    if (!sim.initialized()) sim.initialize();
+    SoilStageReport sr;
+    sr.name = name;
+    sr.added = added;
+    const double t0 = sim.time;
+    long long s = 0;
+    for (;;) {
+      sim.step();
+      ++s;
+      if (s % spec.check_every == 0 || s >= spec.settle_max_steps) {
+        const double ke = ke_per_particle();
+        if (!std::isfinite(ke))
+          throw SoilBinError("soil bin: " + name + ": the kinetic energy is not finite at t = " + fmt(sim.time) +
+                             " s (unstable; reduce soil_bin.dt)");
+        if (progress) progress({name, sim.time, s, spec.settle_max_steps, ke, threshold, sim.particles.size()});
+        if (sim.time - t0 >= min_time && ke < threshold) {
+          sr.ke_per_particle = ke;
+          break;
+        }
+        if (s >= spec.settle_max_steps) {
+          std::ostringstream os;
+          os << "soil bin: " << name << " did not settle: kinetic energy per particle " << ke << " J is above the threshold "
+             << threshold << " J after " << s << " steps (" << (sim.time - t0) << " s simulated, "
+             << sim.particles.size() << " particles); raise soil_bin.settle_max_steps or soil_bin.settle_ke_per_particle";
+          throw SoilBinError(os.str());
+        }
+      }
+    }
+    sr.steps = s;
+    sr.time = sim.time - t0;
+    sr.particles = sim.particles.size();
+    rep.settle_steps += s;
+    rep.settle_time += sr.time;
+    rep.stages.push_back(sr);
+    return sr;
+  }
+
+  double bed_top() const {   // highest particle top, or the bottom when empty
+    double z = -spec.depth;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i) z = std::max(z, sim.particles.x[i].z() + sim.particles.radius[i]);
+    return z;
+  }
+
+  double fall_time(double z_from, double z_to) const {
+    const double g = std::max(1e-12, -spec.gravity.z());
+    return std::sqrt(2 * std::max(0.0, z_from - z_to) / g);
+  }
+
+  void run(BondModel* bonds) {
+    const auto wall0 = std::chrono::steady_clock::now();
+    su = setup_soil_bin(spec, sim);
+    rep.dt = sim.params.dt;
+    rep.rayleigh = su.time_step.rayleigh;
+    rep.stable = su.time_step.stable;
+    rep.limiting = su.time_step.limiting;
+    rep.diameter_mean = spec.mean_diameter();
+    rep.diameter_std = spec.std_diameter();
+    rep.diameter_min = spec.min_diameter();
+    rep.diameter_max = spec.max_diameter();
+    rep.coarse_grained = spec.coarse_grain_diameter > 0;
+    const double m_mean = spec.layers.back().soil.density * mean_particle_volume();
+    threshold = spec.settle_ke_per_particle > 0 ? spec.settle_ke_per_particle
+                                                : 0.5 * m_mean * spec.settle_speed * spec.settle_speed;
+    rep.settle_threshold = threshold;
+    const double area = spec.length * spec.width;
+    const double overfill =
+        spec.overfill_height > 0 ? spec.overfill_height : std::max(0.1 * spec.depth, 3 * spec.mean_diameter());
+    const double vp = mean_particle_volume();
+
+    // 1. bottom-up, layer by layer
+    double surface = -spec.depth;   // settled surface estimate
+    for (int k = static_cast<int>(spec.layers.size()) - 1; k >= 0; --k) {
+      const SoilLayerSpec& L = spec.layers[k];
+      double phi = spec.packing_estimate;
+      if (sim.particles.size() > 0) {   // measured solid fraction of the bed so far
+        double vs = 0;
+        for (double r : sim.particles.radius) vs += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+        phi = std::clamp(vs / (area * (surface + spec.depth)), 0.05, 0.74);
+      }
+      const double target = -L.top + (k == 0 ? overfill : 0.0);
+      const double h = target - surface;
+      if (h <= 0) continue;
+      const std::size_t count = static_cast<std::size_t>(std::ceil(area * h * phi / vp));
+      const double z0 = bed_top() + 0.5 * spec.lattice_gap * spec.max_diameter();
+      const std::size_t made = generate(k, count, z0);
+      const double top = bed_top();
+      settle("settle " + L.name, 1.2 * fall_time(top, surface) + spec.check_every * sim.params.dt, made);
+      const SurfaceStats ss = surface_stats(spec, sim.particles, spec.max_diameter());
+      surface = ss.mean;   // the mean highest centre per cell: above the mean surface, below the peaks
+    }
+
+    // 2. level the surface at z = 0 (centres above it are removed)
+    const SurfaceStats ss = surface_stats(spec, sim.particles, spec.max_diameter());
+    rep.surface_mean_before_trim = ss.mean;
+    rep.surface_min_before_trim = ss.min;
+    if (ss.p10 < 0) {
+      std::ostringstream os;
+      os << "soil bin: the settled bed does not reach the surface z = 0 everywhere (10th percentile of the per-cell "
+            "highest centre: "
+         << ss.p10 << " m, mean " << ss.mean << " m); raise soil_bin.overfill_height";
+      throw SoilBinError(os.str());
+    }
+    std::vector<char> drop(sim.particles.size(), 0);
+    std::size_t trimmed = 0;
+    for (std::size_t i = 0; i < sim.particles.size(); ++i)
+      if (sim.particles.x[i].z() > 0) {
+        drop[i] = 1;
+        ++trimmed;
+      }
+    edit_state(sim, [&](Simulation::State& st) { remove_from_state(st, drop); });
+    rep.trimmed = trimmed;
+    settle("resettle", spec.resettle_time, 0);
+
+    // 3. layers by settled depth, each with its layer's material
+    edit_state(sim, [&](Simulation::State& st) {
+      for (std::size_t i = 0; i < st.particles.size(); ++i) {
+        const int k = spec.layer_of_depth(-st.particles.x[i].z());
+        st.particles.layer[i] = k;
+        st.particles.material[i] = su.layer_material[k];
+      }
+    });
+
+    // 4. bonds at the formation time, then the bonded bed relaxes
+    rep.bonds_enabled = bonds != nullptr && spec.form_bonds;
+#if TRENCH_SOIL_BIN_HAVE_BONDS
+    if (rep.bonds_enabled) {
+      bonds->set_formation_time(sim.time);
+      bonds->form_bonds();
+      rep.bonds_formed = static_cast<std::size_t>(bonds->formed());
+      const auto& P = sim.particles;
+      for (const Bond& bd : bonds->bonds()) {
+        const double rs = P.radius[bd.ia] + P.radius[bd.ib];
+        rep.max_bond_gap_ratio = std::max(rep.max_bond_gap_ratio, (P.x[bd.ia] - P.x[bd.ib]).norm() / rs);
+      }
+      rep.bond_rule_pairs = count_rule_pairs(sim);
+    }
+#else
+    if (rep.bonds_enabled)
+      throw SoilBinError("soil bin: this build has no Bonding V2 model (dem/bonds.hpp); set soil_bin.form_bonds = false");
+#endif
+    settle("relax", spec.relax_time, 0);
+#if TRENCH_SOIL_BIN_HAVE_BONDS
+    if (rep.bonds_enabled) {
+      rep.bonds_broken = static_cast<std::size_t>(bonds->broken());
+      rep.bonds_active = static_cast<std::size_t>(bonds->active());
+      rep.bonds_per_particle = static_cast<double>(bonds->bonds_per_particle());
+    }
+#endif
+
+    // 5. report
+    rep.particles = sim.particles.size();
+    rep.ke_per_particle = ke_per_particle();
+    rep.contacts = sim.contact_count();
+    rep.mean_coordination = rep.particles ? 2.0 * static_cast<double>(rep.contacts) / rep.particles : 0.0;
+    rep.layers = measure_layers(spec, sim);
+#if TRENCH_SOIL_BIN_HAVE_BONDS
+    if (rep.bonds_enabled) {
+      const auto by_layer = bonds->broken_by_layer();
+      for (std::size_t k = 0; k < rep.layers.size() && k < by_layer.size(); ++k)
+        rep.layers[k].bonds_broken = static_cast<std::size_t>(by_layer[k]);
+    }
+#endif
+    for (std::size_t i = 0; i < sim.particles.size(); ++i) {
+      const double d = -sim.particles.x[i].z();
+      const SoilLayerSpec& L = spec.layers[sim.particles.layer[i]];
+      const double out = std::max(L.top - d, d - L.bottom);
+      if (out > 0 && spec.layer_of_depth(d) != sim.particles.layer[i]) {
+        ++rep.layer_mismatches;
+        rep.max_layer_mismatch = std::max(rep.max_layer_mismatch, out);
+      }
+    }
+    rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  }
+};
+
+}  // namespace
+
+SoilBinReport build_soil_bin(const SoilBinSpec& spec, Simulation& sim, BondModel* bonds, const SoilBinProgressFn& progress) {
+  SoilBinReport rep;
+  Builder b(spec, sim, progress, rep);
+  b.run(bonds);
+  return rep;
+}
+
+std::vector<SoilLayerReport> measure_layers(const SoilBinSpec& spec, const Simulation& sim) {
+  const auto& p = sim.particles;
+  std::vector<SoilLayerReport> out(spec.layers.size());
+  std::vector<double> contacts(spec.layers.size(), 0);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const SoilLayerSpec& L = spec.layers[k];
+    out[k].name = L.name;
+    out[k].material = L.soil.name;
+    out[k].top = L.top;
+    out[k].bottom = L.bottom;
+    out[k].moisture = L.moisture;
+  }
+  std::vector<int> lay(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double d = -p.x[i].z();
+    const int k = spec.layer_of_depth(d);   // clamped: a centre lifted above z = 0 counts in the top layer
+    lay[i] = k;
+    if (k < 0) continue;
+    out[k].particles += 1;
+    out[k].mass += p.mass[i];
+  }
+  // particle-particle contacts per particle: pairs of the half list whose spheres overlap
+  const NeighborList& nl = sim.neighbor_list();
+  for (std::size_t i = 0; i + 1 < nl.offset.size() && i < p.size(); ++i)
+    for (std::uint32_t q = nl.offset[i]; q < nl.offset[i + 1]; ++q) {
+      const std::size_t j = static_cast<std::size_t>(nl.nbr[q]);
+      const double rs = p.radius[i] + p.radius[j];
+      if ((p.x[i] - p.x[j]).squaredNorm() >= rs * rs) continue;
+      if (lay[i] >= 0) contacts[lay[i]] += 1;
+      if (lay[j] >= 0) contacts[lay[j]] += 1;
+    }
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const double vol = spec.length * spec.width * (out[k].bottom - out[k].top);
+    out[k].bulk_density = out[k].mass / vol;
+    out[k].solid_fraction = out[k].bulk_density / spec.layers[k].soil.density;
+    out[k].mean_coordination = out[k].particles ? contacts[k] / static_cast<double>(out[k].particles) : 0.0;
+  }
+  return out;
+}
+
+std::string soil_bin_spec_summary(const SoilBinSpec& spec) {
+  std::ostringstream os;
+  os << "length = " << fmt(spec.length) << "\n";
+  os << "width = " << fmt(spec.width) << "\n";
+  os << "depth = " << fmt(spec.depth) << "\n";
+  os << "steel.name = " << spec.steel.name << "\n";
+  os << "steel.density = " << fmt(spec.steel.density) << "\n";
+  os << "steel.shear_modulus = " << fmt(spec.steel.shear_modulus) << "\n";
+  os << "steel.youngs_modulus = " << fmt(spec.steel.youngs_modulus) << "\n";
+  os << "steel.poisson = " << fmt(spec.steel.poisson) << "\n";
+  os << "layers = " << spec.layers.size() << "\n";
+  for (std::size_t k = 0; k < spec.layers.size(); ++k) {
+    const SoilLayerSpec& L = spec.layers[k];
+    const std::string key = "layers." + std::to_string(k);
+    os << key << ".name = " << L.name << "\n";
+    os << key << ".top = " << fmt(L.top) << "\n";
+    os << key << ".bottom = " << fmt(L.bottom) << "\n";
+    os << key << ".material = " << L.soil.name << "\n";
+    os << key << ".density = " << fmt(L.soil.density) << "\n";
+    os << key << ".shear_modulus = " << fmt(L.soil.shear_modulus) << "\n";
+    os << key << ".youngs_modulus = " << fmt(L.soil.youngs_modulus) << "\n";
+    os << key << ".poisson = " << fmt(L.soil.poisson) << "\n";
+    os << "gen." << key << ".moisture = " << fmt(L.moisture) << "\n";
+    summary_interaction(os, key + ".soil_soil", L.soil_soil);
+    summary_interaction(os, key + ".soil_steel", L.soil_steel);
+  }
+  for (const auto& c : spec.cross) summary_interaction(os, "cross." + c.a + "-" + c.b, c.params);
+  os << "gravity = " << fmt(spec.gravity.x()) << " " << fmt(spec.gravity.y()) << " " << fmt(spec.gravity.z()) << "\n";
+  os << "dt = " << fmt(spec.dt) << "\n";
+  os << "rayleigh_fraction = " << fmt(spec.rayleigh_fraction) << "\n";
+  os << "skin = " << fmt(spec.skin) << "\n";
+  os << "max_impact_velocity = " << fmt(spec.max_impact_velocity) << "\n";
+  os << "gen.particle_diameter_mean = " << fmt(spec.diameter_mean) << "\n";
+  os << "gen.particle_diameter_std = " << fmt(spec.diameter_std) << "\n";
+  os << "gen.truncation = " << fmt(spec.truncation) << "\n";
+  os << "gen.coarse_grain_diameter = " << fmt(spec.coarse_grain_diameter) << "\n";
+  os << "gen.seed = " << spec.seed << "\n";
+  os << "gen.threads = " << spec.threads << "\n";
+  os << "gen.lattice_gap = " << fmt(spec.lattice_gap) << "\n";
+  os << "gen.packing_estimate = " << fmt(spec.packing_estimate) << "\n";
+  os << "gen.overfill_height = " << fmt(spec.overfill_height) << "\n";
+  os << "gen.settle_ke_per_particle = " << fmt(spec.settle_ke_per_particle) << "\n";
+  os << "gen.settle_speed = " << fmt(spec.settle_speed) << "\n";
+  os << "gen.settle_max_steps = " << spec.settle_max_steps << "\n";
+  os << "gen.check_every = " << spec.check_every << "\n";
+  os << "gen.resettle_time = " << fmt(spec.resettle_time) << "\n";
+  os << "gen.relax_time = " << fmt(spec.relax_time) << "\n";
+  os << "gen.form_bonds = " << (spec.form_bonds ? "true" : "false") << "\n";
+  return os.str();
+}
+
+namespace {
+void put_str(std::string& b, const std::string& s) {
+  const std::uint64_t n = s.size();
+  b.append(reinterpret_cast<const char*>(&n), sizeof n);
+  b.append(s);
+}
+std::string get_str(const std::string& b, std::size_t& pos, const std::string& path) {
+  std::uint64_t n;
+  if (pos + sizeof n > b.size()) throw CheckpointError(path + ": truncated soil-bin section");
+  std::memcpy(&n, b.data() + pos, sizeof n);
+  pos += sizeof n;
+  if (n > b.size() - pos) throw CheckpointError(path + ": truncated soil-bin section");
+  std::string s = b.substr(pos, n);
+  pos += n;
+  return s;
+}
+std::map<std::string, std::string> physics_lines(const std::string& text) {
+  std::map<std::string, std::string> m;
+  std::istringstream is(text);
+  std::string line;
+  while (std::getline(is, line)) {
+    if (line.rfind("gen.", 0) == 0) continue;
+    const auto eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    m[line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return m;
+}
+}  // namespace
+
+void save_soil_bin(const std::string& path, const Simulation& sim, const BondModel* bonds, const SoilBinSpec& spec) {
+  std::string extra(kExtraMagic, 8);
+  put_str(extra, soil_bin_spec_summary(spec));
+  std::string bond_state;
+  bool has = false;
+#if TRENCH_SOIL_BIN_HAVE_BONDS
+  if (bonds) {
+    bond_state = bonds->serialize();
+    has = true;
+  }
+#else
+  (void)bonds;
+#endif
+  extra.push_back(has ? 1 : 0);
+  put_str(extra, bond_state);
+  write_checkpoint(path, "soil-bin", sim, extra);
+}
+
+SoilBinFileInfo load_soil_bin(const std::string& path, const SoilBinSpec& spec, Simulation& sim, BondModel* bonds) {
+  setup_soil_bin(spec, sim);
+  const std::string extra = read_checkpoint(path, "soil-bin", sim);
+  if (extra.size() < 9 || std::memcmp(extra.data(), kExtraMagic, 8) != 0)
+    throw CheckpointError(path + ": the soil-bin section is missing or of another version");
+  std::size_t pos = 8;
+  SoilBinFileInfo info;
+  info.spec_summary = get_str(extra, pos, path);
+  if (pos >= extra.size()) throw CheckpointError(path + ": truncated soil-bin section");
+  info.had_bonds = extra[pos++] != 0;
+  const std::string bond_state = get_str(extra, pos, path);
+  if (pos != extra.size()) throw CheckpointError(path + ": trailing data in the soil-bin section");
+  // the physics must be the one the file was built with
+  const auto stored = physics_lines(info.spec_summary), now = physics_lines(soil_bin_spec_summary(spec));
+  for (const auto& [k, v] : stored) {
+    auto it = now.find(k);
+    if (it == now.end())
+      throw SoilBinError(path + ": built with " + k + " = " + v + ", which the case does not have");
+    if (it->second != v)
+      throw SoilBinError(path + ": built with " + k + " = " + v + ", the case has " + it->second);
+  }
+  for (const auto& [k, v] : now)
+    if (!stored.count(k)) throw SoilBinError(path + ": the case has " + k + " = " + v + ", the file does not");
+#if TRENCH_SOIL_BIN_HAVE_BONDS
+  if (bonds) {
+    if (!info.had_bonds) throw SoilBinError(path + ": the file holds no bond state");
+    bonds->deserialize(bond_state);
+  }
+#else
+  (void)bonds;
+#endif
+  return info;
+}
+
+}  // namespace dem
