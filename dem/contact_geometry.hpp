@@ -5,6 +5,8 @@
 // Convention: the normal n points from the partner (j) to particle i; the overlap delta is
 // positive in compression, negative in a gap. A wall or a tool triangle is a partner of
 // infinite radius and mass, so R = r_i, m = m_i and its lever arm is zero.
+#include <cmath>
+
 #include "dem/types.hpp"
 
 namespace dem {
@@ -42,9 +44,17 @@ struct ContactOutput {
   Vec3 force = Vec3::Zero();     // on i (the partner gets -force)
   Vec3 torque_i = Vec3::Zero();
   Vec3 torque_j = Vec3::Zero();
-  // per-term contributions to the normal and tangential force magnitude, for attribution
-  double fn_elastic = 0, fn_damping = 0, ft = 0;
+  // per-term contributions to the normal force (the tangential part is force minus these), for
+  // attribution of the tool force
+  double fn_elastic = 0, fn_damping = 0;
   bool touching = false;
 };
+
+// Factor that restores a vector's length after its normal component was removed, given
+// q = (removed normal part)^2 / (remaining length)^2: sqrt(1 + q). For the tiny turns of one
+// time step (q < 1e-6) its series 1 + q/2 - q^2/8 is exact to 1e-18 and avoids a square root.
+inline double keep_length_factor(double q) {
+  return q < 1e-6 ? 1.0 + q * (0.5 - 0.125 * q) : std::sqrt(1.0 + q);
+}
 
 }  // namespace dem

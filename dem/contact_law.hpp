@@ -35,7 +35,6 @@ inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, cons
   const Vec3 ft = h.shear ? terms::TangentialMindlin::force(g, L, nr, *h.shear) : Vec3::Zero();
   out.fn_elastic = nr.f_elastic;
   out.fn_damping = fd;
-  out.ft = ft.norm();
   out.force = (nr.f_elastic + fd) * g.n + ft;
   const Vec3 nxf = g.n.cross(ft);
   out.torque_i = -g.li * nxf;     // contact point at -l_i n from i

@@ -133,6 +133,10 @@ void Simulation::step() {
     const Vec3* t = particles.t.data();
     const double* m = particles.mass.data();
     const double* I = particles.inertia.data();
+    if (x_build_.size() != n) {   // particles added or removed by the caller
+      x_build_.assign(n, Vec3::Zero());
+      dirty_ = true;
+    }
     const Vec3* xb = x_build_.data();
 #pragma omp parallel for schedule(static) reduction(max : maxd2) num_threads(nt())
     for (std::size_t i = 0; i < n; ++i) {
@@ -177,20 +181,44 @@ void Simulation::run(long long steps, const std::function<void(const Simulation&
 
 void Simulation::rebuild(bool allow_sort) {
   const std::size_t n = particles.size();
-  // 1. optional re-sort along a Morton curve; new_of_old maps indices
+  // 0. particles added, removed or reordered by the caller since the last build: map the old
+  //    build's indices to the current ones by id (-1: gone)
+  std::vector<Index> cur_of_old;
+  const bool changed = !id_build_.empty() &&
+                       (id_build_.size() != n || !std::equal(id_build_.begin(), id_build_.end(), particles.id.begin()));
+  if (changed) {
+    std::vector<std::pair<Id, Index>> by_id(n);
+    for (std::size_t i = 0; i < n; ++i) by_id[i] = {particles.id[i], static_cast<Index>(i)};
+    std::sort(by_id.begin(), by_id.end());
+    cur_of_old.assign(id_build_.size(), -1);
+    for (std::size_t k = 0; k < id_build_.size(); ++k) {
+      auto it = std::lower_bound(by_id.begin(), by_id.end(), std::pair<Id, Index>{id_build_[k], -1});
+      if (it != by_id.end() && it->first == id_build_[k]) cur_of_old[k] = it->second;
+    }
+  }
+  // 1. optional re-sort along a Morton curve; new_of_old maps old-build indices to new ones
   std::vector<Index> new_of_old;
   double rmax = 0;
   for (double r : particles.radius) rmax = std::max(rmax, r);
   const bool sort = allow_sort && params.sort_every_rebuilds > 0 && rebuilds % params.sort_every_rebuilds == 0 && n > 1;
+  std::vector<Index> new_of_cur;
   if (sort) {
     std::vector<Index> order = morton_order(particles.x, 2 * rmax + skin_);
     bool identity = true;
     for (std::size_t k = 0; k < n && identity; ++k) identity = order[k] == static_cast<Index>(k);
     if (!identity) {
       particles.permute(order);
-      new_of_old.assign(n, 0);
-      for (std::size_t k = 0; k < n; ++k) new_of_old[order[k]] = static_cast<Index>(k);
+      new_of_cur.assign(n, 0);
+      for (std::size_t k = 0; k < n; ++k) new_of_cur[order[k]] = static_cast<Index>(k);
     }
+  }
+  if (changed) {
+    new_of_old = cur_of_old;
+    if (!new_of_cur.empty())
+      for (auto& v : new_of_old)
+        if (v >= 0) v = new_of_cur[v];
+  } else {
+    new_of_old = std::move(new_of_cur);
   }
   auto remap = [&](Index i) { return new_of_old.empty() ? i : new_of_old[i]; };
 
@@ -216,6 +244,7 @@ void Simulation::rebuild(bool allow_sort) {
       for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
         if (!has_history(k)) continue;
         const Index a = remap(static_cast<Index>(i)), b = remap(nl_.nbr[k]);
+        if (a < 0 || b < 0) continue;   // a partner was removed
         const Index lo = std::min(a, b), hi = std::max(a, b);
         if (pass == 0) ++cstart[lo + 1];
         else carry[fill[lo]++] = Carry{hi, k, a > b};
@@ -273,7 +302,7 @@ void Simulation::rebuild(bool allow_sort) {
     std::vector<int> slot(n, -1);
     for (std::size_t k = 0; k < L.particle.size(); ++k)
       if (L.shear[k].squaredNorm() > 0 || (need_flags_ && L.flags[k]) || (need_roll_ && L.roll[k].squaredNorm() > 0))
-        slot[remap(L.particle[k])] = static_cast<int>(k);
+        if (remap(L.particle[k]) >= 0) slot[remap(L.particle[k])] = static_cast<int>(k);
     WallContactList M;
     const Wall& w = walls[wi];
     for (std::size_t i = 0; i < n; ++i) {
@@ -292,6 +321,7 @@ void Simulation::rebuild(bool allow_sort) {
     wall_shift_[wi].setZero();
   }
   x_build_ = particles.x;
+  id_build_ = particles.id;
   dirty_ = false;
   ++rebuilds;
   for (auto& l : listeners_) l(*this, new_of_old);
@@ -515,6 +545,7 @@ void Simulation::restore(State s) {
   for (std::size_t k = 0; k < walls.size(); ++k) walls[k].translate(-s.wall_shift[k]);
   for (auto& L : wall_lists_) L = WallContactList{};
   nl_ = NeighborList{};
+  id_build_.clear();
   rebuild(false);
   particles.x = std::move(now);
   for (std::size_t k = 0; k < walls.size(); ++k) walls[k].translate(s.wall_shift[k]);

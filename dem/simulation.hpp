@@ -81,7 +81,8 @@ class Simulation {
   // Called after each neighbour rebuild (old index -> new index map, or empty if no re-sort).
   using RebuildListener = std::function<void(Simulation&, const std::vector<Index>& new_of_old)>;
   void add_rebuild_listener(RebuildListener f) { listeners_.push_back(std::move(f)); }
-  // Particles moved by the caller (teleported, added, removed): forces a full rebuild next step.
+  // Particles moved, added or removed by the caller: forces a full rebuild next step; contact
+  // history follows the particles by id.
   void invalidate_lists() { dirty_ = true; }
 
   // Diagnostics
@@ -142,6 +143,7 @@ class Simulation {
   std::vector<WallContactList> wall_lists_;
   std::vector<Vec3> wall_force_;
   std::vector<Vec3> x_build_;
+  std::vector<Id> id_build_;      // particle ids at the last build (detects caller changes)
   std::vector<Vec3> wall_shift_;   // wall displacement since the last build
   std::vector<std::vector<Vec3>> fbuf_, tbuf_;   // per-thread force and torque buffers
   std::size_t contacts_ = 0, wall_contacts_ = 0;

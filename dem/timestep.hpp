@@ -9,8 +9,10 @@
 //   Mindlin       k = 8 G* sqrt(R* delta_max), with the tangential reduced mass m* / 3.5
 //                 (translation plus rotation of two solid spheres);
 //   rolling EPSD  k_r = 2.25 S_n mu_r^2 R*^2 against the reduced rolling inertia;
-//   bonds         S_n A (axial), S_t A (shear, m*/3.5), S_t J (twist) and S_n J/2 (bending)
-//                 against the reduced mass and inertia, with R_b for the bond's own size.
+//   bonds         (Bonding V2) axial S_n A and shear S_t A (each with the Hertz/Mindlin stiffness
+//                 acting beside it) against the reduced mass, twist S_t J and bending S_n J/2
+//                 against the reduced inertia about the centres; R_b from the smaller radius.
+//                 Details and the derivation are in dem/timestep.cpp.
 //  The stable step is the smallest of them. A case whose dt exceeds `fraction` x stable step is
 //  refused unless forced.
 #include <string>

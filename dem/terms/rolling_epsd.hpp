@@ -18,10 +18,9 @@ struct RollingEpsd {
     const double kr = 2.25 * nr.S_n * L.mu_r * L.mu_r * g.R * g.R;
     const double mn = Mk.dot(g.n);
     if (mn != 0.0) {
-      const double len2 = Mk.squaredNorm();
       Mk -= mn * g.n;
       const double rem2 = Mk.squaredNorm();
-      if (rem2 > 0) Mk *= std::sqrt(len2 / rem2);
+      if (rem2 > 0) Mk *= keep_length_factor(mn * mn / rem2);
     }
     Mk -= kr * g.dt * g.w_roll;
     const double mmax = L.mu_r * g.R * nr.friction_load;

@@ -20,10 +20,9 @@ struct TangentialMindlin {
     const double S_t = 8.0 * L.G_star * nr.a;
     const double xn = xi.dot(g.n);
     if (xn != 0.0) {
-      const double len2 = xi.squaredNorm();
       xi -= xn * g.n;
       const double rem2 = xi.squaredNorm();
-      if (rem2 > 0) xi *= std::sqrt(len2 / rem2);
+      if (rem2 > 0) xi *= keep_length_factor(xn * xn / rem2);
     }
     xi += g.vt * g.dt;
     const double gt = DampingTsuji::tangential_coefficient(g, L, S_t);

@@ -163,6 +163,41 @@ TEST_CASE("Contact history survives rebuilds and Morton re-sorting", "[dem][neig
   REQUIRE(h[0] == h[1]);
 }
 
+TEST_CASE("Particles removed and added between steps keep the survivors' contact history", "[dem][neighbor]") {
+  auto p = fixtures::frictionless(0.5);
+  p.static_friction = 0.5;
+  Simulation s;
+  dense_box(s, 600, 13, p, 0.01);
+  s.params.dt = 2e-7;
+  s.initialize();
+  s.run(1500);
+  auto before = s.save_contacts();
+  // remove every fifth particle by id, add two new ones far away
+  std::vector<char> gone(s.particles.size(), 0);
+  for (std::size_t i = 0; i < gone.size(); ++i) gone[i] = s.particles.id[i] % 5 == 0;
+  s.particles.remove_if(gone);
+  s.particles.add(100001, 0.5e-3, 2500, 0, Vec3(0.005, 0.005, 0.009));
+  s.particles.add(100002, 0.5e-3, 2500, 0, Vec3(0.007, 0.005, 0.009));
+  s.invalidate_lists();
+  s.step();
+  auto after = s.save_contacts();
+  std::size_t kept = 0, expected = 0;
+  for (const auto& c : before) {
+    if (c.b < 0 || c.a % 5 == 0 || c.b % 5 == 0 || c.shear.norm() == 0) continue;
+    ++expected;
+    for (const auto& d : after)
+      if (d.a == c.a && d.b == c.b) {
+        // one more step of sliding: the spring changed a little, not reset
+        if ((d.shear - c.shear).norm() < 0.5 * c.shear.norm()) ++kept;
+        break;
+      }
+  }
+  REQUIRE(expected > 100);
+  REQUIRE(kept >= 0.95 * expected);
+  s.run(200);
+  REQUIRE(s.particles.size() == 600 - 120 + 2);
+}
+
 TEST_CASE("Results are identical run to run for a fixed thread count", "[dem][determinism]") {
   auto p = fixtures::frictionless(0.5);
   p.static_friction = 0.5;
