@@ -1,7 +1,8 @@
 set(EMBED_HDR ${CMAKE_CURRENT_BINARY_DIR}/generated/trench_embedded_cases.hpp)
 add_custom_command(OUTPUT ${EMBED_HDR}
   COMMAND ${CMAKE_COMMAND} -DSRC_DIR=${PROJECT_SOURCE_DIR} -DOUT=${EMBED_HDR} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_cases.cmake
-  DEPENDS ${PROJECT_SOURCE_DIR}/cases/demo_cohesive_bed.toml ${CMAKE_CURRENT_SOURCE_DIR}/embed_cases.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/cases/demo_cohesive_bed.toml ${PROJECT_SOURCE_DIR}/cases/trench_default.toml
+          ${PROJECT_SOURCE_DIR}/meshes/shovel_default.stl ${CMAKE_CURRENT_SOURCE_DIR}/embed_cases.cmake
   COMMENT "Embedding default cases")
 add_custom_target(trench_embedded DEPENDS ${EMBED_HDR})
 
@@ -12,12 +13,20 @@ target_link_libraries(trench_apps_core PUBLIC trench_dem nlohmann_json::nlohmann
 target_compile_definitions(trench_apps_core PUBLIC TRENCH_VERSION="${PROJECT_VERSION}")
 add_dependencies(trench_apps_core trench_embedded)
 
+# The trench run (issue #4): case reader and run command, and its pictures (the only app code
+# that calls viz_offscreen/).
+add_library(trench_apps_trench STATIC trench_case.cpp cmd_trench.cpp trench_pictures.cpp)
+target_link_libraries(trench_apps_trench PUBLIC trench_apps_core trench_coupling trench_viz CLI11::CLI11)
+
 set(CLI_SOURCES main.cpp cmd_scene.cpp cmd_bench.cpp cmd_doe.cpp)
 foreach(src cmd_soil_bin.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
     list(APPEND CLI_SOURCES ${src})
   endif()
 endforeach()
+# Virtual lab tests (issue #5 §1): `lab aor|shear` (apps/cmd_lab.cpp, lab_case.cpp, lab_pictures.cpp)
+list(APPEND CLI_SOURCES cmd_lab.cpp lab_case.cpp lab_pictures.cpp)
 add_executable(trench-simulation ${CLI_SOURCES})
-target_link_libraries(trench-simulation PRIVATE trench_apps_core trench_calibration CLI11::CLI11)
+target_link_libraries(trench-simulation PRIVATE trench_lab trench_viz)
+target_link_libraries(trench-simulation PRIVATE trench_apps_core trench_apps_trench trench_calibration CLI11::CLI11)
 set_target_properties(trench-simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

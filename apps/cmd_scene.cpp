@@ -127,15 +127,4 @@ void register_scene(CLI::App& app) {
   sub->callback([=] { exit_code() = run_scene(*case_path, "", *out, *threads); });
 }
 
-void register_run(CLI::App& app) {
-  auto* sub = app.add_subcommand("run", "Run the main job (default: the embedded default case)");
-  auto* case_path = new std::string;
-  auto* out = new std::string("out/demo");
-  auto* threads = new int(0);
-  sub->add_option("--case", *case_path, "case file (TOML); default: the embedded default case")->check(CLI::ExistingFile);
-  sub->add_option("--out", *out, "output folder (written atomically)");
-  sub->add_option("--threads", *threads, "override [simulation] threads");
-  sub->callback([=] { exit_code() = run_scene(*case_path, case_path->empty() ? embedded::demo_case : "", *out, *threads); });
-}
-
 }  // namespace trench::apps

@@ -2,11 +2,18 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 #include "apps/case_reader.hpp"
 #include "apps/cmd_bench.hpp"
 #include "apps/cmd_doe.hpp"
 #include "apps/cmd_scene.hpp"
+#include "apps/cmd_trench.hpp"
+#if __has_include("apps/cmd_soil_bin.hpp")
+#include "apps/cmd_soil_bin.hpp"
+#define TRENCH_HAVE_SOIL_BIN_CMD 1
+#endif
 
 namespace trench::apps {
 int& exit_code() {
@@ -20,12 +27,23 @@ int main(int argc, char** argv) {
   CLI::App app{"trench-simulation: coupled DEM / rigid-body trenching simulator (version " TRENCH_VERSION ")"};
   app.set_version_flag("--version", TRENCH_VERSION);
   app.require_subcommand(0, 1);
-  register_run(app);
+  set_command_line(argc, argv);
+  register_trench(app);   // `run`, the default
   register_scene(app);
   register_bench(app);
   register_doe(app);
+#ifdef TRENCH_HAVE_SOIL_BIN_CMD
+  register_soil_bin(app);
+#endif
+  // `trench-simulation --case F ...` (options, no subcommand) means `run --case F ...`
+  std::vector<char*> args(argv, argv + argc);
+  static char run_name[] = "run";
+  if (argc > 1 && argv[1][0] == '-') {
+    const std::string a1 = argv[1];
+    if (a1 != "-h" && a1 != "--help" && a1 != "--version") args.insert(args.begin() + 1, run_name);
+  }
   try {
-    app.parse(argc, argv);
+    app.parse(static_cast<int>(args.size()), args.data());
     if (app.get_subcommands().empty()) {
       // no subcommand: `run` on the embedded default case
       char* args[] = {argv[0], const_cast<char*>("run")};

@@ -3,7 +3,8 @@
 add_library(trench_coupling STATIC
   speed_profile.cpp
   rigid_world.cpp
-  coupler.cpp)
+  coupler.cpp
+  trench_run.cpp)
 target_include_directories(trench_coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_coupling PUBLIC trench_tool trench_dem trench_bullet)
 # Parts written alongside (the trench run loop's measurements), picked up once they exist.

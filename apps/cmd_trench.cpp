@@ -1,0 +1,479 @@
+#include "apps/cmd_trench.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <cerrno>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "apps/cmd_scene.hpp"   // exit_code()
+#include "apps/progress.hpp"
+#include "apps/run_output.hpp"
+#include "apps/soil_bin_case.hpp"
+#include "apps/summary.hpp"
+#include "apps/trench_case.hpp"
+#include "apps/trench_pictures.hpp"
+#include "coupling/trench_run.hpp"
+#include "dem/bonds.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/soil_bin.hpp"
+#include "tool/mesh.hpp"
+#include "trench_embedded_cases.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace trench::apps {
+
+namespace {
+
+std::vector<std::string>& command_line() {
+  static std::vector<std::string> v;
+  return v;
+}
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_signal(int) { g_stop = 1; }
+
+bool in_path(const std::string& prog) {
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  std::stringstream ss(path);
+  std::string d;
+  while (std::getline(ss, d, ':'))
+    if (!d.empty() && ::access((fs::path(d) / prog).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+// No X display: re-exec this very command under `xvfb-run -a` when it is installed (once: the
+// variable TRENCH_UNDER_XVFB marks the child), else fail with what to do.
+void ensure_display() {
+  std::string why;
+  if (pictures_display_available(&why)) return;
+  const bool child = std::getenv("TRENCH_UNDER_XVFB") != nullptr;
+  if (!child && in_path("xvfb-run") && !command_line().empty()) {
+    std::fprintf(stderr, "run: no X display (%s): re-running under xvfb-run -a for the offscreen pictures\n", why.c_str());
+    std::fflush(stderr);
+    ::setenv("TRENCH_UNDER_XVFB", "1", 1);
+    std::error_code ec;
+    fs::path self = fs::read_symlink("/proc/self/exe", ec);
+    std::vector<std::string> args{"xvfb-run", "-a", "-s", "-screen 0 1920x1080x24",
+                                  ec ? command_line()[0] : self.string()};
+    for (std::size_t i = 1; i < command_line().size(); ++i) args.push_back(command_line()[i]);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execvp("xvfb-run", argv.data());
+    throw std::runtime_error(std::string("cannot execute xvfb-run: ") + std::strerror(errno));
+  }
+  throw std::runtime_error("no X display for the offscreen pictures (" + why +
+                           (child ? "; already under xvfb-run" : "; xvfb-run is not installed") +
+                           "). Install Xvfb (apt-get install xvfb) so the command re-runs itself under xvfb-run -a, "
+                           "set DISPLAY, or pass --no-pictures.");
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw cases::CaseError(path + ": cannot open");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void put_block(std::string& b, const std::string& s) {
+  const std::uint64_t n = s.size();
+  b.append(reinterpret_cast<const char*>(&n), sizeof n);
+  b += s;
+}
+std::string get_block(const std::string& b, std::size_t& pos) {
+  std::uint64_t n = 0;
+  if (pos + sizeof n > b.size()) throw std::runtime_error("checkpoint extra section truncated");
+  std::memcpy(&n, b.data() + pos, sizeof n);
+  pos += sizeof n;
+  if (n > b.size() - pos) throw std::runtime_error("checkpoint extra section truncated");
+  std::string s = b.substr(pos, n);
+  pos += n;
+  return s;
+}
+
+json vec_json(const dem::Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+tool::LoadedMesh load_tool_mesh(const cases::TrenchCase& c, std::string& label) {
+  tool::MeshLoadOptions mo;
+  mo.unit_scale = c.mesh_scale;
+  mo.density = c.run.tool_density;
+  if (!c.mesh.empty()) {
+    label = c.mesh;
+    return tool::load_mesh(c.mesh, mo);
+  }
+  // the default shovel, embedded in the binary (meshes/shovel_default.stl at build time)
+  label = "(embedded meshes/shovel_default.stl)";
+  fs::path tmp = fs::temp_directory_path() / ("trench_shovel_" + std::to_string(::getpid()) + ".stl");
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(embedded::shovel_stl), static_cast<std::streamsize>(embedded::shovel_stl_size));
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  try {
+    tool::LoadedMesh m = tool::load_mesh(tmp.string(), mo);
+    fs::remove(tmp);
+    return m;
+  } catch (...) {
+    fs::remove(tmp);
+    throw;
+  }
+}
+
+json params_json(const cases::TrenchCase& c, const std::string& mesh_label, const tool::MeshReport& mr) {
+  const auto& p = c.run;
+  json j;
+  j["tool"] = {{"mesh", mesh_label},       {"unit_scale", c.mesh_scale},    {"depth_m", p.depth},
+               {"density", p.tool_density}, {"triangles", mr.triangles},      {"mass_kg", mr.solid ? mr.solid->mass : 0.0},
+               {"bounds_min", vec_json(mr.bounds.min())}, {"bounds_max", vec_json(mr.bounds.max())}};
+  j["track"] = {{"field_speed_m_s", p.field_speed}, {"speed_kmh", p.field_speed * 3.6}, {"start_x_m", p.start_x},
+                {"accel_distance_m", p.accel_distance}, {"hold_distance_m", p.hold_distance},
+                {"decel_distance_m", p.decel_distance}, {"settle_after_s", p.settle_after},
+                {"sample_interval_s", p.sample_interval}, {"escape_height_m", p.escape_height},
+                {"substeps", p.substeps}, {"joint_erp", p.joint_erp}};
+  j["measure"] = {{"stations", p.stations}, {"seed", p.station_seed}, {"half_window_m", p.station_half_window},
+                  {"bin_width_m", p.profile_bin_width}, {"ridge_search_m", p.ridge_search}, {"wall_margin_m", p.wall_margin}};
+  j["soil_bin_file"] = c.soil_bin_file;
+  return j;
+}
+
+}  // namespace
+
+void set_command_line(int argc, char** argv) {
+  command_line().assign(argv, argv + argc);
+}
+
+int run_trench(const TrenchOptions& o) {
+  const auto t_wall0 = std::chrono::steady_clock::now();
+  cases::TrenchCase c;
+  std::string source;
+  if (!o.case_path.empty()) {
+    source = read_text(o.case_path);
+    cases::load_trench_case(o.case_path, c);
+  } else {
+    source = embedded::trench_default_case;
+    cases::load_trench_case_text(source, "(embedded default case cases/trench_default.toml)", fs::current_path().string(), c);
+  }
+  if (!o.mesh_path.empty()) c.mesh = o.mesh_path;
+  if (o.threads > 0) c.spec.threads = o.threads;
+  const bool pictures = o.pictures && c.output.pictures;
+  if (pictures) ensure_display();
+
+  // output: everything goes to DIR.partial (with the checkpoint), renamed to DIR when complete
+  const fs::path final_dir = o.out_dir;
+  const fs::path work = final_dir.string() + ".partial";
+  const fs::path ckpt = work / "checkpoint.bin";
+  if (o.resume) {
+    if (!fs::exists(ckpt))
+      throw std::runtime_error("--resume: no checkpoint " + ckpt.string() + " (run without --resume to start afresh)");
+  } else {
+    if (fs::exists(work)) {
+      std::fprintf(stderr, "run: removing the unfinished run %s (use --resume to continue it)\n", work.c_str());
+      fs::remove_all(work);
+    }
+    fs::create_directories(work);
+  }
+
+  std::string mesh_label;
+  tool::LoadedMesh lm = load_tool_mesh(c, mesh_label);
+  for (const auto& w : lm.report.warnings) std::fprintf(stderr, "run: mesh warning: %s\n", w.c_str());
+
+  dem::Simulation sim;
+  std::unique_ptr<dem::BondModel> bonds;
+  if (c.spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, c.spec.seed);
+  json bin_json;
+  std::string run_state;
+  const auto& spec = c.spec;
+  std::fprintf(stderr, "run: soil bin %g x %g x %g m, %zu layers, particle diameter %.3g mm%s, %d thread(s)\n", spec.length,
+               spec.width, spec.depth, spec.layers.size(), 1e3 * spec.mean_diameter(),
+               spec.coarse_grain_diameter > 0 ? " (coarse grained)" : "", spec.threads);
+  if (o.resume) {
+    dem::setup_soil_bin(spec, sim);
+    const std::string extra = dem::read_checkpoint(ckpt.string(), "trench-run", sim);
+    std::size_t pos = 0;
+    const std::string magic = get_block(extra, pos);
+    if (magic != "trench-run-1") throw std::runtime_error(ckpt.string() + ": not a trench-run checkpoint of this version");
+    bin_json = json::parse(get_block(extra, pos));
+    const std::string bond_state = get_block(extra, pos);
+    if (bonds) bonds->deserialize(bond_state);
+    run_state = get_block(extra, pos);
+    std::fprintf(stderr, "run: resuming from %s at t = %.4f s\n", ckpt.c_str(), sim.time);
+  } else if (!c.soil_bin_file.empty()) {
+    dem::load_soil_bin(c.soil_bin_file, spec, sim, bonds.get());
+    bin_json = {{"file", c.soil_bin_file}, {"layers", json::array()}};
+    for (const auto& L : dem::measure_layers(spec, sim))
+      bin_json["layers"].push_back({{"name", L.name}, {"particles", L.particles}, {"bulk_density", L.bulk_density},
+                                    {"solid_fraction", L.solid_fraction}, {"mean_coordination", L.mean_coordination}});
+    std::fprintf(stderr, "run: loaded soil bin %s (%zu particles)\n", c.soil_bin_file.c_str(), sim.particles.size());
+  } else {
+    std::unique_ptr<Progress> prog;
+    std::string stage;
+    auto on_progress = [&](const dem::SoilBinProgress& p) {
+      if (p.stage != stage) {
+        if (prog) prog->finish(p.time, p.stage_steps);
+        stage = p.stage;
+        char label[160];
+        std::snprintf(label, sizeof label, "soil bin: %s (%zu particles, step cap)", p.stage.c_str(), p.particles);
+        prog = std::make_unique<Progress>(label, p.max_steps * sim.params.dt, c.output.log_every);
+      }
+      prog->update(p.stage_steps * sim.params.dt, p.stage_steps);
+      if (g_stop) throw std::runtime_error("interrupted while building the soil bin (nothing to resume yet)");
+    };
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds.get(), on_progress);
+    if (prog) prog->finish(sim.time, rep.settle_steps);
+    bin_json = soil_bin_report_json(spec, rep);
+    std::fprintf(stderr, "run: soil bin built: %zu particles, dt = %.3g s, %zu bonds, %.1f s\n", rep.particles, rep.dt,
+                 rep.bonds_active, rep.wall_seconds);
+  }
+  const int steel = sim.materials.find(spec.steel.name);
+  if (steel < 0) throw std::runtime_error("the soil bin has no '" + spec.steel.name + "' material for the tool");
+  coupling::TrenchBin bin{spec.length, spec.width, spec.depth};
+  coupling::TrenchRun run(sim, lm.mesh, steel, bin, c.run);
+  if (o.resume) run.restore_state(run_state);
+
+  // schedule of pictures
+  std::vector<double> snap_t = c.output.snapshot_times;
+  const double t_run = run.end_time() - run.start_time();
+  if (snap_t.empty()) {
+    const auto& pr = run.profile();
+    const double t0 = pr.accel_end() - run.start_time(), t1 = pr.hold_end() - run.start_time();
+    snap_t = {t0, 0.5 * (t0 + t1), t1};
+  }
+  std::vector<char> snap_done(snap_t.size(), 0);
+  for (std::size_t k = 0; k < snap_t.size(); ++k)
+    if (snap_t[k] < run.elapsed() - 1e-12) snap_done[k] = 1;   // taken before the interruption
+  std::unique_ptr<TrenchPictures> pics;
+  if (pictures) pics = std::make_unique<TrenchPictures>(work, bin, c.output.image_width, c.output.image_height);
+  std::vector<double> damage;
+  auto frame = [&]() {
+    PictureFrame f;
+    f.x = sim.particles.x;
+    f.v = sim.particles.v;
+    f.r = sim.particles.radius;
+    f.layer = sim.particles.layer;
+    if (bonds) {
+      damage = bonds->damage();
+      f.damage = damage;
+    }
+    f.mesh = &run.mesh();
+    f.pose = run.tool_pose();
+    f.time = run.elapsed();
+    return f;
+  };
+  double next_pv = run.elapsed();
+  if (pics && !o.resume) {
+    pics->snapshots(frame(), "start", false);
+  }
+  if (pics && c.output.paraview_interval > 0 && o.resume) {
+    // continue the series where it stopped: the next multiple of the interval
+    next_pv = std::ceil(run.elapsed() / c.output.paraview_interval - 1e-9) * c.output.paraview_interval;
+  }
+
+  std::fprintf(stderr,
+               "run: %zu particles, dt = %.3g s, tool %s (%.2f kg) at depth %.0f mm, %.2f km/h; track %.3f + %.3f + %.3f m, "
+               "data zone x in [%.3f, %.3f] m, %.3f s of travel\n",
+               sim.particles.size(), sim.params.dt, mesh_label.c_str(), run.partial().tool_mass, 1e3 * c.run.depth,
+               3.6 * c.run.field_speed, c.run.accel_distance, c.run.hold_distance, c.run.decel_distance, run.zone_x0(),
+               run.zone_x1(), t_run);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  Progress prog("trench", t_run, c.output.log_every);
+  const double dt = sim.params.dt;
+  while (!run.done()) {
+    run.step();
+    const double te = run.elapsed();
+    prog.update(te, run.steps());
+    if (pics) {
+      for (std::size_t k = 0; k < snap_t.size(); ++k)
+        if (!snap_done[k] && te >= snap_t[k] - 0.5 * dt) {
+          char tag[32];
+          std::snprintf(tag, sizeof tag, "t%.3f", snap_t[k]);
+          pics->snapshots(frame(), tag, false);
+          snap_done[k] = 1;
+        }
+      if (c.output.paraview_interval > 0 && te >= next_pv - 0.5 * dt) {
+        pics->paraview_step(frame());
+        next_pv += c.output.paraview_interval;
+      }
+    }
+    if (o.stop_after_steps > 0 && run.steps() >= o.stop_after_steps) g_stop = 1;
+    if (g_stop) {
+      g_stop = 0;
+      std::string extra;
+      put_block(extra, "trench-run-1");
+      put_block(extra, bin_json.dump());
+      put_block(extra, bonds ? bonds->serialize() : std::string());
+      put_block(extra, run.serialize_state());
+      dem::write_checkpoint(ckpt.string(), "trench-run", sim, extra);
+      std::fprintf(stderr, "\nrun: interrupted at t = %.4f s of %.4f s: checkpoint written to %s; continue with --resume "
+                           "(same options); %s is not written until the run completes\n",
+                   te, t_run, ckpt.c_str(), final_dir.c_str());
+      return 130;
+    }
+  }
+  prog.finish(run.elapsed(), run.steps());
+  coupling::TrenchResults res = run.finish();
+
+  // --- outputs ---
+  {
+    std::ostringstream os;
+    os << "t_s,tool_x_m,sensor_fx_N,sensor_fy_N,sensor_fz_N,dem_fx_N,dem_fy_N,dem_fz_N\n";
+    char b[320];
+    for (const auto& s : run.trace()) {
+      std::snprintf(b, sizeof b, "%.6f,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", s.t - run.start_time(), s.tool_x, s.sensor.x(),
+                    s.sensor.y(), s.sensor.z(), s.soil.x(), s.soil.y(), s.soil.z());
+      os << b;
+    }
+    write_file_atomic(work / "force.csv", os.str());
+  }
+  {
+    std::ostringstream os;
+    os << "station,station_x_m,y_m,z_m,z_before_m\n";
+    char b[200];
+    for (std::size_t k = 0; k < res.stations.size(); ++k) {
+      const auto& s = res.stations[k];
+      for (std::size_t i = 0; i < s.after.y.size(); ++i) {
+        if (std::isnan(s.after.z[i])) continue;
+        std::snprintf(b, sizeof b, "%zu,%.6f,%.6f,%.6f,%.6f\n", k + 1, s.after.station_x, s.after.y[i], s.after.z[i],
+                      i < s.before.z.size() ? s.before.z[i] : NAN);
+        os << b;
+      }
+    }
+    write_file_atomic(work / "profiles.csv", os.str());
+  }
+  std::vector<std::string> png;
+  if (pics) {
+    const double sx = res.stations.empty() ? run.zone_x0() : res.stations.front().after.station_x;
+    for (auto& f : pics->snapshots(frame(), "end", true, sx, c.run.station_half_window > 0 ? c.run.station_half_window : 0.02))
+      png.push_back(f);
+    if (c.output.paraview_interval >= 0) pics->paraview_step(frame());
+    png.push_back(pics->force_plot(run, res));
+    for (auto& f : pics->profile_plots(res)) png.push_back(f);
+  }
+
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_wall0).count();
+  json j;
+  j["version"] = TRENCH_VERSION;
+  j["case"] = c.path;
+  j["complete"] = true;
+  j["draft_force_N"] = res.draft;
+  j["draft_force_std_N"] = res.draft_std;
+  j["vertical_force_N"] = res.vertical;
+  j["vertical_force_std_N"] = res.vertical_std;
+  j["trench_width_mm"] = num(1e3 * res.trench_width);
+  j["ridge_height_mm"] = num(1e3 * res.ridge_height);
+  j["ridge_height_left_mm"] = num(1e3 * res.ridge_left);
+  j["ridge_height_right_mm"] = num(1e3 * res.ridge_right);
+  j["trench_area_m2"] = num(res.trench_area);
+  j["ridge_area_m2"] = num(res.ridge_area);
+  j["ridge_to_trench_area"] = num(res.ridge_area / res.trench_area);
+  j["valid_stations"] = res.valid_stations;
+  j["stations"] = json::array();
+  for (const auto& s : res.stations) {
+    const auto& m = s.measure;
+    j["stations"].push_back({{"x_m", s.after.station_x}, {"z0_mm", num(1e3 * s.z0)}, {"valid", m.valid},
+                             {"trench_width_mm", num(1e3 * m.width)}, {"left_edge_m", num(m.left_edge)},
+                             {"right_edge_m", num(m.right_edge)}, {"ridge_left_mm", num(1e3 * m.ridge_left)},
+                             {"ridge_right_mm", num(1e3 * m.ridge_right)}, {"ridge_height_mm", num(1e3 * m.ridge_height)},
+                             {"trench_area_m2", m.trench_area}, {"ridge_area_m2", m.ridge_area}});
+  }
+  j["data_zone"] = {{"x0_m", res.zone_x0},   {"x1_m", res.zone_x1},         {"t0_s", res.zone_t0 - run.start_time()},
+                    {"t1_s", res.zone_t1 - run.start_time()}, {"steps", res.zone_steps}, {"samples", res.zone_samples}};
+  j["sensor_vs_dem"] = {
+      {"draft_sensor_N", res.draft},
+      {"draft_dem_N", res.draft_dem},
+      {"draft_relative_difference", res.draft_agreement},
+      {"target", 0.02},
+      {"within_target", res.draft_agreement <= 0.02},
+      {"vertical_sensor_N", res.vertical},
+      {"vertical_dem_N", res.vertical_dem},
+      {"sensor_mean_N", vec_json(res.sensor.mean)},
+      {"sensor_std_N", vec_json(res.sensor.std)},
+      {"dem_mean_N", vec_json(res.soil.mean)},
+      {"dem_std_N", vec_json(res.soil.std)},
+      {"convention", "sensor = tractor on shovel (draft = +x); dem = contact-force sum of the soil on the tool"}};
+  json per_layer = json::array();
+  for (const auto& [L, f] : res.layer_force) {
+    const std::string name = L >= 0 && L < static_cast<int>(spec.layers.size()) ? spec.layers[L].name : "none";
+    per_layer.push_back({{"layer", L}, {"name", name}, {"force_N", vec_json(f)}, {"draft_N", -f.x()},
+                         {"mean_contacts", res.layer_contacts[L]}});
+  }
+  j["tool_load_data_zone"] = {{"note", "means over the data zone of the soil force on the tool, world frame"},
+                              {"total_N", vec_json(res.soil.mean)},
+                              {"normal_elastic_N", vec_json(res.normal_elastic)},
+                              {"normal_damping_N", vec_json(res.normal_damping)},
+                              {"tangential_N", vec_json(res.tangential)},
+                              {"mean_contacts", res.mean_contacts},
+                              {"per_layer", per_layer}};
+  j["particles"] = res.particles_end;
+  j["particle_accounting"] = {{"start", res.particles_start},
+                              {"end", res.particles_end},
+                              {"escaped_through_top", res.escaped},
+                              {"mass_start_kg", res.mass_start},
+                              {"mass_end_kg", res.mass_end},
+                              {"mass_escaped_kg", res.mass_escaped},
+                              {"mass_balance_error_kg", res.mass_start - res.mass_end - res.mass_escaped}};
+  j["steps"] = res.steps;
+  j["dt"] = sim.params.dt;
+  j["simulated_seconds"] = res.sim_time;
+  j["wall_seconds"] = wall_s;
+  j["resumed"] = o.resume;
+  j["threads"] = sim.params.threads;
+  j["tool_mass_kg"] = res.tool_mass;
+  j["bonds"] = {{"formed", bonds ? bonds->formed() : 0}, {"broken", bonds ? bonds->broken() : 0},
+                {"active", bonds ? bonds->active() : 0}};
+  j["params"] = params_json(c, mesh_label, lm.report);
+  j["soil_bin"] = bin_json;
+  j["simulation"] = simulation_summary(sim);
+  j["pictures"] = png;
+  j["paraview"] = pics ? json{{"particles", "paraview/trench_particles.pvd"}, {"tool", "paraview/trench_tool.pvd"},
+                              {"steps", pics->paraview_steps()}}
+                       : json(nullptr);
+  write_file_atomic(work / "case.toml", source);
+  write_file_atomic(work / "summary.json", j.dump(2) + "\n");
+  fs::remove(ckpt);
+  // commit: the finished folder replaces an older run under the final name
+  std::error_code ec;
+  if (fs::exists(final_dir)) fs::remove_all(final_dir, ec);
+  if (!final_dir.parent_path().empty()) fs::create_directories(final_dir.parent_path());
+  fs::rename(work, final_dir);
+  std::fprintf(stderr,
+               "run: draft %.1f N (std %.1f), vertical %.1f N; DEM sum %.1f N, sensor vs DEM %.2f %%; trench width %.0f mm, "
+               "ridge height %.1f mm (%d of %zu stations); %zu particles, %zu escaped; %lld steps in %.1f s\n"
+               "run: wrote %s\n",
+               res.draft, res.draft_std, res.vertical, res.draft_dem, 100 * res.draft_agreement, 1e3 * res.trench_width,
+               1e3 * res.ridge_height, res.valid_stations, res.stations.size(), res.particles_end, res.escaped, res.steps,
+               wall_s, final_dir.c_str());
+  return 0;
+}
+
+void register_trench(CLI::App& app) {
+  auto* sub = app.add_subcommand("run", "Trench run: drive the shovel through the soil bin (default: the embedded "
+                                        "cases/trench_default.toml with the default shovel)");
+  auto* o = new TrenchOptions;
+  sub->add_option("--case", o->case_path, "trench case file (TOML); default: the embedded default case")->check(CLI::ExistingFile);
+  sub->add_option("--mesh", o->mesh_path, "tool mesh (STL, ...), overrides [tool] mesh")->check(CLI::ExistingFile);
+  sub->add_option("--out", o->out_dir, "output folder (committed when the run completes)");
+  sub->add_flag("--resume", o->resume, "continue an interrupted run from DIR.partial/checkpoint.bin");
+  sub->add_option("--threads", o->threads, "override [soil_bin] threads")->check(CLI::Range(1, 256));
+  sub->add_flag("--no-pictures{false}", o->pictures, "skip PNGs and ParaView files (no X display needed)");
+  sub->callback([o] { exit_code() = run_trench(*o); });
+}
+
+}  // namespace trench::apps
