@@ -8,6 +8,7 @@
 #include "apps/case_reader.hpp"
 #include "apps/cmd_bench.hpp"
 #include "apps/cmd_doe.hpp"
+#include "apps/cmd_lab.hpp"
 #include "apps/cmd_scene.hpp"
 #include "apps/cmd_trench.hpp"
 #if __has_include("apps/cmd_soil_bin.hpp")
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   register_scene(app);
   register_bench(app);
   register_doe(app);
+  register_lab(app);
 #ifdef TRENCH_HAVE_SOIL_BIN_CMD
   register_soil_bin(app);
 #endif
