@@ -36,7 +36,7 @@ void cone(double alpha_deg, double Rb, double r, double noise, std::uint64_t see
 
 }  // namespace
 
-TEST_CASE("fit_line returns a known line and R^2 = 1; refuses degenerate input", "[lab]") {
+TEST_CASE("fit_line returns a known line and R^2 = 1, refuses degenerate input", "[lab]") {
   std::vector<double> x{0, 1, 2, 3}, y{1, 3, 5, 7};
   const lab::LineFit f = lab::fit_line(x, y);
   CHECK(f.slope == Approx(2.0).margin(1e-12));
@@ -69,7 +69,7 @@ TEST_CASE("measure_pile returns the known angle of synthetic cones (8 and 16 pla
   }
 }
 
-TEST_CASE("measure_pile: per-flank angles of an asymmetric pile; stray particles ignored", "[lab]") {
+TEST_CASE("measure_pile: per-flank angles of an asymmetric pile, stray particles ignored", "[lab]") {
   // a wedge-like pile: steeper on +x (35 deg) than on -x (25 deg), as a sheet of surface spheres
   std::vector<dem::Vec3> x;
   std::vector<double> r;
@@ -173,7 +173,7 @@ std::string case_error(const std::string& path, const std::string& need = "") {
 }
 }  // namespace
 
-TEST_CASE("lab case: the shipped cases load; errors name file, line and key", "[lab]") {
+TEST_CASE("lab case: the shipped cases load, errors name file, line and key", "[lab]") {
   for (const char* f : {"aor_surface.toml", "aor_middle.toml", "aor_deep.toml", "shear_surface.toml", "shear_middle.toml",
                         "shear_deep.toml", "aor_tiny.toml", "shear_tiny.toml"}) {
     trench::cases::LabCase c;
