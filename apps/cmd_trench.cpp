@@ -259,7 +259,15 @@ int run_trench(const TrenchOptions& o) {
   for (std::size_t k = 0; k < snap_t.size(); ++k)
     if (snap_t[k] < run.elapsed() - 1e-12) snap_done[k] = 1;   // taken before the interruption
   std::unique_ptr<TrenchPictures> pics;
-  if (pictures) pics = std::make_unique<TrenchPictures>(work, bin, c.output.image_width, c.output.image_height);
+  // a resumed run writes a second ParaView series (the first one, up to the interruption, stays)
+  std::string series = "trench";
+  if (o.resume) {
+    for (int k = 1;; ++k) {
+      series = "trench_resumed" + std::to_string(k);
+      if (!fs::exists(work / "paraview" / (series + "_particles.pvd"))) break;
+    }
+  }
+  if (pictures) pics = std::make_unique<TrenchPictures>(work, bin, c.output.image_width, c.output.image_height, series);
   std::vector<double> damage;
   auto frame = [&]() {
     PictureFrame f;
@@ -442,9 +450,10 @@ int run_trench(const TrenchOptions& o) {
   j["soil_bin"] = bin_json;
   j["simulation"] = simulation_summary(sim);
   j["pictures"] = png;
-  j["paraview"] = pics ? json{{"particles", "paraview/trench_particles.pvd"}, {"tool", "paraview/trench_tool.pvd"},
-                              {"steps", pics->paraview_steps()}}
-                       : json(nullptr);
+  j["paraview"] = json::array();
+  if (pics && fs::exists(work / "paraview"))
+    for (const auto& e : fs::directory_iterator(work / "paraview"))
+      if (e.path().extension() == ".pvd") j["paraview"].push_back("paraview/" + e.path().filename().string());
   write_file_atomic(work / "case.toml", source);
   write_file_atomic(work / "summary.json", j.dump(2) + "\n");
   fs::remove(ckpt);

@@ -16,8 +16,8 @@ struct TrenchPictures::Impl {
   std::unique_ptr<viz::ParaViewSeries> series;
 };
 
-TrenchPictures::TrenchPictures(fs::path dir, const coupling::TrenchBin& bin, int width, int height)
-    : dir_(std::move(dir)), bin_(bin), w_(width), h_(height), impl_(new Impl) {
+TrenchPictures::TrenchPictures(fs::path dir, const coupling::TrenchBin& bin, int width, int height, std::string series)
+    : dir_(std::move(dir)), bin_(bin), w_(width), h_(height), series_(std::move(series)), impl_(new Impl) {
   fs::create_directories(dir_);
 }
 
@@ -107,7 +107,7 @@ std::vector<std::string> TrenchPictures::snapshots(const PictureFrame& f, const 
 }
 
 void TrenchPictures::paraview_step(const PictureFrame& f) {
-  if (!impl_->series) impl_->series = std::make_unique<viz::ParaViewSeries>(dir_ / "paraview", "trench");
+  if (!impl_->series) impl_->series = std::make_unique<viz::ParaViewSeries>(dir_ / "paraview", series_);
   const auto meshes = meshes_of(f);
   std::vector<viz::NamedScalars> extra;
   if (!f.damage.empty()) extra.push_back({"bond_damage", f.damage});

@@ -26,7 +26,9 @@ struct PictureFrame {
 
 class TrenchPictures {
  public:
-  TrenchPictures(std::filesystem::path dir, const coupling::TrenchBin& bin, int width, int height);
+  // `series`: the ParaView series name (paraview/<series>_particles.pvd, <series>_tool.pvd).
+  TrenchPictures(std::filesystem::path dir, const coupling::TrenchBin& bin, int width, int height,
+                 std::string series = "trench");
   ~TrenchPictures();
   // Layer-coloured isometric view; with `all_views` also side, top, speed, bond damage and a
   // cross-section at section_x. Returns the files written (relative to dir).
@@ -45,6 +47,7 @@ class TrenchPictures {
   std::filesystem::path dir_;
   coupling::TrenchBin bin_;
   int w_, h_;
+  std::string series_;
   Impl* impl_;
 };
 
