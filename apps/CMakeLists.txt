@@ -19,7 +19,7 @@ add_library(trench_apps_trench STATIC trench_case.cpp cmd_trench.cpp trench_pict
 target_link_libraries(trench_apps_trench PUBLIC trench_apps_core trench_coupling trench_viz CLI11::CLI11)
 
 set(CLI_SOURCES main.cpp cmd_scene.cpp cmd_bench.cpp cmd_doe.cpp)
-foreach(src cmd_soil_bin.cpp)
+foreach(src cmd_soil_bin.cpp soil_bin_pictures.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
     list(APPEND CLI_SOURCES ${src})
   endif()

@@ -10,6 +10,7 @@
 #include "apps/progress.hpp"
 #include "apps/run_output.hpp"
 #include "apps/soil_bin_case.hpp"
+#include "apps/soil_bin_pictures.hpp"
 #include "apps/summary.hpp"
 #include "dem/soil_bin.hpp"
 
@@ -22,7 +23,7 @@
 
 namespace trench::apps {
 
-int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override) {
+int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override, bool pictures) {
   cases::SoilBinCase sc;
   cases::load_soil_bin_case(case_path, sc);
   std::string source;
@@ -75,6 +76,11 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
   j["soil_bin"] = soil_bin_report_json(spec, rep);
   j["simulation"] = simulation_summary(sim);
   j["state_file"] = "soil_bin.bin";
+  SoilBinPictures pics;
+  if (pictures) pics = draw_soil_bin_pictures(out.file(""), spec, sim, rep);
+  else pics.skipped = "--no-pictures";
+  j["pictures"] = pics.files;
+  if (!pics.skipped.empty()) j["pictures_skipped"] = pics.skipped;
   write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
   write_file_atomic(out.file("case.toml"), source);
   out.commit();
@@ -85,8 +91,13 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
                rep.rayleigh > 0 ? rep.dt / rep.rayleigh : 0.0, rep.mean_coordination, rep.bonds_formed, rep.bonds_active,
                rep.bonds_per_particle);
   for (const auto& L : rep.layers)
-    std::fprintf(stderr, "soil-bin:   %-8s %6zu particles, bulk density %.0f kg/m^3, solid fraction %.3f, coordination %.2f\n",
-                 L.name.c_str(), L.particles, L.bulk_density, L.solid_fraction, L.mean_coordination);
+    std::fprintf(stderr,
+                 "soil-bin:   %-8s %6zu particles, bulk density %.0f kg/m^3, solid fraction %.3f (interior %.3f; %.3f "
+                 "before cohesion), coordination %.2f\n",
+                 L.name.c_str(), L.particles, L.bulk_density, L.solid_fraction, L.solid_fraction_interior,
+                 L.solid_fraction_settled, L.mean_coordination);
+  if (!pics.skipped.empty() && pictures) std::fprintf(stderr, "soil-bin: PNGs skipped: %s\n", pics.skipped.c_str());
+  for (const auto& f : pics.files) std::fprintf(stderr, "soil-bin: picture %s\n", f.c_str());
   std::fprintf(stderr, "soil-bin: wrote %s\n", out.final_dir().c_str());
   return 0;
 }
@@ -97,9 +108,16 @@ void register_soil_bin(CLI::App& app) {
   auto* out = new std::string("out/soil_bin");
   auto* threads = new int(0);
   sub->add_option("--case", *case_path, "soil-bin case file (TOML, a [soil_bin] table)")->required()->check(CLI::ExistingFile);
-  sub->add_option("--out", *out, "output folder (written atomically): soil_bin.bin, summary.json, case.toml");
+  sub->add_option("--out", *out, "output folder (written atomically): soil_bin.bin, summary.json, case.toml, cross_section.png, side.png");
   sub->add_option("--threads", *threads, "override soil_bin.threads")->check(CLI::Range(1, 256));
-  sub->callback([=] { exit_code() = run_soil_bin(*case_path, *out, *threads); });
+  auto* pictures = new bool(true);
+  sub->add_flag("--no-pictures{false}", *pictures,
+                "skip cross_section.png and side.png (without an X display the command re-runs itself under "
+                "xvfb-run -a when installed)");
+  sub->callback([=] {
+    if (*pictures) soil_bin_reexec_under_xvfb_if_needed();
+    exit_code() = run_soil_bin(*case_path, *out, *threads, *pictures);
+  });
 }
 
 }  // namespace trench::apps

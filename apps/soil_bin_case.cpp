@@ -106,6 +106,11 @@ void read_soil_bin(TableReader& r, dem::SoilBinSpec& s) {
   s.resettle_time = r.non_negative("resettle_time", s.resettle_time);
   s.relax_time = r.non_negative("relax_time", s.relax_time);
   s.form_bonds = r.boolean("form_bonds", s.form_bonds);
+  s.settle_surface_energy_factor = r.non_negative("settle_surface_energy_factor", s.settle_surface_energy_factor);
+  s.settle_friction_factor = r.non_negative("settle_friction_factor", s.settle_friction_factor);
+  s.settle_rolling_friction_factor = r.non_negative("settle_rolling_friction_factor", s.settle_rolling_friction_factor);
+  s.settle_gravity_factor = r.positive("settle_gravity_factor", s.settle_gravity_factor);
+  if (s.settle_gravity_factor < 1 || s.settle_gravity_factor > 20) r.fail("settle_gravity_factor", "a factor in [1, 20]");
 
   if (const toml::table* st = r.subtable("steel")) {
     TableReader sr(*st, r.file(), r.where() + ".steel");
@@ -250,6 +255,15 @@ nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBi
     st.push_back({{"name", g.name}, {"steps", g.steps}, {"simulated_time_s", g.time}, {"added", g.added},
                   {"particles", g.particles}, {"ke_per_particle_J", g.ke_per_particle}});
   j["settling"]["stages"] = st;
+  j["settling"]["procedure"] = {
+      {"surface_energy_factor", s.settle_surface_energy_factor},
+      {"friction_factor", s.settle_friction_factor},
+      {"rolling_friction_factor", s.settle_rolling_friction_factor},
+      {"gravity_factor", s.settle_gravity_factor},
+      {"description",
+       "the layers rain down and settle with surface energy, static and rolling friction (soil-soil and soil-steel) "
+       "scaled by these factors and gravity x gravity_factor; after the trim at z = 0 the layers' full parameters and "
+       "1 g are switched on, the bed re-settles, bonds form and the bonded bed relaxes"}};
   j["contacts"] = r.contacts;
   j["mean_coordination"] = r.mean_coordination;
   j["bonds"] = {{"enabled", r.bonds_enabled},       {"formed", r.bonds_formed},
@@ -269,6 +283,8 @@ nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBi
                       {"mass_kg", L.mass},
                       {"bulk_density_kg_m3", L.bulk_density},
                       {"solid_fraction", L.solid_fraction},
+                      {"solid_fraction_interior", L.solid_fraction_interior},
+                      {"solid_fraction_before_cohesion", L.solid_fraction_settled},
                       {"mean_coordination", L.mean_coordination},
                       {"bonds_broken", L.bonds_broken},
                       {"particle_density_kg_m3", S.soil.density},
@@ -301,7 +317,11 @@ nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBi
                           "0.35, rolling friction soil-steel 0.3"},
       {"soil_steel_surface_energy", "0 (the paper gives none)"},
       {"trim", "particles whose centres lie above z = 0 are removed; layers and densities count centres"},
-      {"bulk_density_note", "particle density 1810 kg/m^3 (paper Section 2.1); bulk density = solid fraction x 1810"}};
+      {"bulk_density_note",
+       "1810 kg/m^3 is the particle density (paper Section 2.1); bulk density = solid fraction x 1810. The paper's "
+       "measured field densities (1.83, 1.74, 1.86 g/cm^3) are bulk densities of moist soil, which a bed of 1810 "
+       "kg/m^3 spheres (solid fraction < 0.64) cannot reach. solid_fraction counts centres over the whole layer "
+       "(wall bands included); solid_fraction_interior only one largest diameter away from the walls and bottom"}};
   j["wall_seconds"] = r.wall_seconds;
   return j;
 }

@@ -295,6 +295,13 @@ void SoilBinSpec::validate() const {
   if (check_every < 1) bad("check_every must be >= 1");
   if (!(std::isfinite(resettle_time) && resettle_time >= 0)) bad("resettle_time must be >= 0 s");
   if (!(std::isfinite(relax_time) && relax_time >= 0)) bad("relax_time must be >= 0 s");
+  if (!(std::isfinite(settle_surface_energy_factor) && settle_surface_energy_factor >= 0))
+    bad("settle_surface_energy_factor must be >= 0");
+  if (!(std::isfinite(settle_friction_factor) && settle_friction_factor >= 0)) bad("settle_friction_factor must be >= 0");
+  if (!(std::isfinite(settle_rolling_friction_factor) && settle_rolling_friction_factor >= 0))
+    bad("settle_rolling_friction_factor must be >= 0");
+  if (!(std::isfinite(settle_gravity_factor) && settle_gravity_factor >= 1 && settle_gravity_factor <= 20))
+    bad("settle_gravity_factor must be in [1, 20]");
   if (!(std::isfinite(dt) && dt >= 0)) bad("dt must be >= 0 s (0 = automatic)");
   if (!(rayleigh_fraction > 0 && rayleigh_fraction <= 1)) bad("rayleigh_fraction must be in (0, 1]");
   if (threads < 1 || threads > 256) bad("threads must be in [1, 256]");
@@ -351,6 +358,28 @@ InteractionParams mix_interactions(const InteractionParams& a, const Interaction
   return p;
 }
 
+void install_soil_interactions(const SoilBinSpec& spec, const SoilBinSetup& su, Simulation& sim, bool settling) {
+  auto eff = [&](InteractionParams p) {
+    if (settling) {
+      p.surface_energy *= spec.settle_surface_energy_factor;
+      p.static_friction *= spec.settle_friction_factor;
+      p.rolling_friction *= spec.settle_rolling_friction_factor;
+    }
+    return p;
+  };
+  const int n = static_cast<int>(spec.layers.size());
+  for (int a = 0; a < n; ++a) {
+    sim.materials.set_interaction(su.layer_material[a], su.layer_material[a], eff(spec.layers[a].soil_soil));
+    sim.materials.set_interaction(su.layer_material[a], su.steel, eff(spec.layers[a].soil_steel));
+    for (int b = a + 1; b < n; ++b)
+      sim.materials.set_interaction(su.layer_material[a], su.layer_material[b],
+                                    eff(mix_interactions(spec.layers[a].soil_soil, spec.layers[b].soil_soil)));
+  }
+  for (const auto& c : spec.cross)
+    sim.materials.set_interaction(su.layer_material[spec.layer_index(c.a)], su.layer_material[spec.layer_index(c.b)],
+                                  eff(c.params));
+}
+
 SoilBinSetup setup_soil_bin(const SoilBinSpec& spec, Simulation& sim) {
   spec.validate();
   if (sim.particles.size() != 0 || sim.materials.size() != 0 || !sim.walls.empty())
@@ -359,16 +388,7 @@ SoilBinSetup setup_soil_bin(const SoilBinSpec& spec, Simulation& sim) {
   for (const auto& L : spec.layers) su.layer_material.push_back(sim.materials.add_material(L.soil));
   su.steel = sim.materials.add_material(spec.steel);
   const int n = static_cast<int>(spec.layers.size());
-  for (int a = 0; a < n; ++a) {
-    sim.materials.set_interaction(su.layer_material[a], su.layer_material[a], spec.layers[a].soil_soil);
-    sim.materials.set_interaction(su.layer_material[a], su.steel, spec.layers[a].soil_steel);
-    for (int b = a + 1; b < n; ++b)
-      sim.materials.set_interaction(su.layer_material[a], su.layer_material[b],
-                                    mix_interactions(spec.layers[a].soil_soil, spec.layers[b].soil_soil));
-  }
-  for (const auto& c : spec.cross)
-    sim.materials.set_interaction(su.layer_material[spec.layer_index(c.a)], su.layer_material[spec.layer_index(c.b)],
-                                  c.params);
+  install_soil_interactions(spec, su, sim, false);
   // walls: ends, sides, bottom (planes facing into the bin); no lid
   const double L = spec.length, hw = 0.5 * spec.width, D = spec.depth;
   auto plane = [&](const char* name, Vec3 p, Vec3 nrm) {
@@ -547,6 +567,10 @@ struct Builder {
         spec.overfill_height > 0 ? spec.overfill_height : std::max(0.1 * spec.depth, 3 * spec.mean_diameter());
     const double vp = mean_particle_volume();
 
+    // 0. generation physics: no cohesion (by default), friction as the spec says, gravity x factor
+    install_soil_interactions(spec, su, sim, true);
+    sim.params.gravity = spec.gravity * spec.settle_gravity_factor;
+
     // 1. bottom-up, layer by layer
     double surface = -spec.depth;   // settled surface estimate
     for (int k = static_cast<int>(spec.layers.size()) - 1; k >= 0; --k) {
@@ -589,6 +613,12 @@ struct Builder {
       }
     edit_state(sim, [&](Simulation::State& st) { remove_from_state(st, drop); });
     rep.trimmed = trimmed;
+    const std::vector<SoilLayerReport> settled = measure_layers(spec, sim);
+
+    // 2b. the layers' full parameters (JKR surface energy, friction) and 1 g; the bed re-settles
+    install_soil_interactions(spec, su, sim, false);
+    sim.params.gravity = spec.gravity;
+    edit_state(sim, [](Simulation::State&) {});   // re-prepares: JKR history flags, adhesion margin
     settle("resettle", spec.resettle_time, 0);
 
     // 3. layers by settled depth, each with its layer's material
@@ -633,6 +663,7 @@ struct Builder {
     rep.contacts = sim.contact_count();
     rep.mean_coordination = rep.particles ? 2.0 * static_cast<double>(rep.contacts) / rep.particles : 0.0;
     rep.layers = measure_layers(spec, sim);
+    for (std::size_t k = 0; k < rep.layers.size(); ++k) rep.layers[k].solid_fraction_settled = settled[k].solid_fraction;
 #if TRENCH_SOIL_BIN_HAVE_BONDS
     if (rep.bonds_enabled) {
       const auto by_layer = bonds->broken_by_layer();
@@ -699,6 +730,57 @@ std::vector<SoilLayerReport> measure_layers(const SoilBinSpec& spec, const Simul
     out[k].solid_fraction = out[k].bulk_density / spec.layers[k].soil.density;
     out[k].mean_coordination = out[k].particles ? contacts[k] / static_cast<double>(out[k].particles) : 0.0;
   }
+  // Interior solid fraction: the fraction of random points inside some sphere, over the layer's
+  // box one largest diameter away from the side and end walls, the bottom and the free surface
+  // (counting centres there would be biased by the walls' ordered layers of particles).
+  if (p.size() > 0) {
+    const double band = spec.max_diameter();
+    double rmax = 0;
+    for (double r : p.radius) rmax = std::max(rmax, r);
+    const double h = 2 * rmax;
+    const Vec3 lo(0, -0.5 * spec.width, -spec.depth);
+    const long nx = std::max(1L, static_cast<long>(std::ceil(spec.length / h)));
+    const long ny = std::max(1L, static_cast<long>(std::ceil(spec.width / h)));
+    const long nz = std::max(1L, static_cast<long>(std::ceil((spec.depth + h) / h)));   // room above z = 0
+    auto cell = [&](const Vec3& x, long& cx, long& cy, long& cz) {
+      cx = std::clamp(static_cast<long>(std::floor((x.x() - lo.x()) / h)), 0L, nx - 1);
+      cy = std::clamp(static_cast<long>(std::floor((x.y() - lo.y()) / h)), 0L, ny - 1);
+      cz = std::clamp(static_cast<long>(std::floor((x.z() - lo.z()) / h)), 0L, nz - 1);
+    };
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nx * ny * nz));
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      long cx, cy, cz;
+      cell(p.x[i], cx, cy, cz);
+      grid[static_cast<std::size_t>((cz * ny + cy) * nx + cx)].push_back(static_cast<std::uint32_t>(i));
+    }
+    auto inside = [&](const Vec3& q) {
+      long cx, cy, cz;
+      cell(q, cx, cy, cz);
+      for (long dz = -1; dz <= 1; ++dz)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dx = -1; dx <= 1; ++dx) {
+            const long X = cx + dx, Y = cy + dy, Z = cz + dz;
+            if (X < 0 || Y < 0 || Z < 0 || X >= nx || Y >= ny || Z >= nz) continue;
+            for (std::uint32_t i : grid[static_cast<std::size_t>((Z * ny + Y) * nx + X)])
+              if ((p.x[i] - q).squaredNorm() < p.radius[i] * p.radius[i]) return true;
+          }
+      return false;
+    };
+    Rng rng(0x5eedULL);   // fixed: the measurement is deterministic
+    constexpr int kSamples = 100000;
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      const double z_top = -std::max(out[k].top, k == 0 ? band : 0.0);
+      const double z_bot = -std::min(out[k].bottom, spec.depth - band);
+      const double x0 = band, x1 = spec.length - band, y0 = -0.5 * spec.width + band, y1 = 0.5 * spec.width - band;
+      if (!(x1 > x0 && y1 > y0 && z_top > z_bot)) continue;
+      int hit = 0;
+      for (int q = 0; q < kSamples; ++q) {
+        const double ux = rng.uniform(), uy = rng.uniform(), uz = rng.uniform();
+        if (inside(Vec3(x0 + (x1 - x0) * ux, y0 + (y1 - y0) * uy, z_bot + (z_top - z_bot) * uz))) ++hit;
+      }
+      out[k].solid_fraction_interior = static_cast<double>(hit) / kSamples;
+    }
+  }
   return out;
 }
 
@@ -750,6 +832,10 @@ std::string soil_bin_spec_summary(const SoilBinSpec& spec) {
   os << "gen.resettle_time = " << fmt(spec.resettle_time) << "\n";
   os << "gen.relax_time = " << fmt(spec.relax_time) << "\n";
   os << "gen.form_bonds = " << (spec.form_bonds ? "true" : "false") << "\n";
+  os << "gen.settle_surface_energy_factor = " << fmt(spec.settle_surface_energy_factor) << "\n";
+  os << "gen.settle_friction_factor = " << fmt(spec.settle_friction_factor) << "\n";
+  os << "gen.settle_rolling_friction_factor = " << fmt(spec.settle_rolling_friction_factor) << "\n";
+  os << "gen.settle_gravity_factor = " << fmt(spec.settle_gravity_factor) << "\n";
   return os.str();
 }
 

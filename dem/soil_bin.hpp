@@ -13,11 +13,12 @@
 //
 // Generation (build_soil_bin): layers are filled bottom-up, each as a jittered lattice of random
 // sizes (truncated normal diameters, or a coarse-grained size) above the bed settled so far,
-// then settled under gravity until the kinetic energy per particle falls below a threshold; the
-// top layer is overfilled, particles whose centres lie above z = 0 are removed (level surface),
-// the bed re-settles, every particle gets the layer (and material) of its settled depth, bonds
-// form (Bonding V2, dem/bonds.hpp) and the bonded bed relaxes. Deterministic for a seed and
-// thread count.
+// then settled under gravity until the kinetic energy per particle falls below a threshold --
+// without cohesion by default (settle_surface_energy_factor = 0, see SoilBinSpec); the top layer
+// is overfilled, particles whose centres lie above z = 0 are removed (level surface), the
+// layers' full parameters (JKR surface energy, friction) are switched on, the bed re-settles,
+// every particle gets the layer (and material) of its settled depth, bonds form (Bonding V2,
+// dem/bonds.hpp) and the bonded bed relaxes. Deterministic for a seed and thread count.
 //
 // Soil elastic constants are not in the paper (see paper_defaults()): we take G = 1e7 Pa and
 // nu = 0.3 for every layer. The Rayleigh step scales as 1/sqrt(G): for a 2.5 mm particle
@@ -83,6 +84,24 @@ struct SoilBinSpec {
   double resettle_time = 0.02;            // s, minimum re-settling after the trim
   double relax_time = 0.02;               // s, minimum relaxation of the bonded bed
   bool form_bonds = true;
+  // Settling without cohesion (EDEM practice: generate, settle, then switch cohesion and bonds
+  // on). While the layers rain down and settle, every soil pair (soil-soil, cross-layer and
+  // soil-steel) uses its layer's parameters with the surface energy, static friction and rolling
+  // friction multiplied by these factors; the layers' full parameters are switched on after the
+  // trim, before the re-settling, the bond formation and the relaxation. Whole-layer solid
+  // fractions of cases/soil_bin_small.toml (5 mm particles, 120 x 60 x 60 mm) by settling laws:
+  //   paper's JKR on while raining (1, 1, 1)                 0.34-0.38  (the old procedure)
+  //   no cohesion, full friction and rolling (0, 1, 1)       0.48-0.51
+  //   no cohesion, no rolling friction (0, 1, 0)             0.56-0.57
+  //   no cohesion, half friction, no rolling (0, 0.5, 0)     0.57-0.58  (the default)
+  //   frictionless (0, 0, 0)                                 0.61-0.63  (twice the steps)
+  double settle_surface_energy_factor = 0.0;
+  double settle_friction_factor = 0.5;
+  double settle_rolling_friction_factor = 0.0;
+  // Gentle compaction: gravity x this factor while the layers settle (back to 1 x after the
+  // trim). 1 = none. Weak for a cohesionless frictional bed: 5 g with (0, 1, 1) above gave
+  // 0.49-0.52 instead of 0.48-0.51 (packing is set by friction, not by the load).
+  double settle_gravity_factor = 1.0;
   // simulation
   double dt = 0;                          // s; 0 = min(rayleigh_fraction x Rayleigh, 0.9 x allowed)
   double rayleigh_fraction = 0.15;        // the paper's choice (Section 2.4)
@@ -152,6 +171,13 @@ struct SoilLayerReport {
   double solid_fraction = 0;       // bulk density / particle density
   double mean_coordination = 0;    // particle-particle contacts per particle of the layer
   std::size_t bonds_broken = 0;    // during the relaxation
+  // Volume fraction of solid (100 000 random points) in the layer's interior: one largest
+  // diameter away from the side and end walls, the bottom and the free surface -- the packing
+  // away from the walls' looser band. 0 when the layer is too thin for that box.
+  double solid_fraction_interior = 0;
+  // Solid fraction after the trim, before the full (cohesive) parameters are switched on; 0 when
+  // not measured.
+  double solid_fraction_settled = 0;
 };
 
 struct SoilBinReport {
@@ -186,8 +212,16 @@ struct SoilBinReport {
 SoilBinReport build_soil_bin(const SoilBinSpec& spec, Simulation& sim, BondModel* bonds,
                              const SoilBinProgressFn& progress = {});
 
-// Per-layer counts, densities and coordination numbers of the current state.
+// Per-layer counts, densities (whole layer and interior) and coordination numbers of the current
+// state.
 std::vector<SoilLayerReport> measure_layers(const SoilBinSpec& spec, const Simulation& sim);
+
+// Installs the soil interactions of the spec (each layer's soil-soil and soil-steel entries, the
+// mixed or given cross-layer entries) into a simulation set up by setup_soil_bin(). With
+// `settling`, surface energy, static friction and rolling friction are scaled by the spec's
+// settle_* factors (the generation stage); without, the full parameters (what setup installs).
+// The caller re-prepares an initialised simulation (capture()/restore()).
+void install_soil_interactions(const SoilBinSpec& spec, const SoilBinSetup& su, Simulation& sim, bool settling);
 
 // Text "key = value" lines describing the spec. Lines starting with "gen." are generation
 // settings (informational); the others describe the physics of the file and must match on load.

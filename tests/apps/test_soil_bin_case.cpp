@@ -29,8 +29,8 @@ TEST_CASE("soil bin case: the shipped cases read and validate", "[soil_bin]") {
   }
   trench::cases::SoilBinCase d;
   trench::cases::load_soil_bin_case(std::string(TRENCH_SOURCE_DIR) + "/cases/soil_bin_default.toml", d);
-  CHECK(d.spec.mean_diameter() == Approx(0.01));
-  CHECK(d.spec.std_diameter() == Approx(0.001));   // scaled with the coarse grain
+  CHECK(d.spec.mean_diameter() == Approx(0.014));
+  CHECK(d.spec.std_diameter() == Approx(0.0014));   // scaled with the coarse grain
 }
 
 TEST_CASE("soil bin case: overrides per layer and per cross-layer pair", "[soil_bin]") {
@@ -86,6 +86,8 @@ TEST_CASE("soil bin case: malformed sections name the key and the line", "[soil_
       {"[soil_bin]\n[[soil_bin.cross_layers]]\na = \"surface\"\nb = \"bedrock\"\n", "'b'", ":4:"},
       {"[soil_bin]\n[soil_bin.steel]\ndensity = 7850.0\ncolour = \"grey\"\n", "'colour'", ":4:"},
       {"[soil_bin]\n[output]\nx = 1\n", "'output'", ":"},
+      {"[soil_bin]\nsettle_gravity_factor = 0.5\n", "'settle_gravity_factor'", ":2:"},      // below 1 g
+      {"[soil_bin]\nsettle_surface_energy_factor = -1.0\n", "'settle_surface_energy_factor'", ":2:"},
   };
   int k = 0;
   for (const Bad& b : cases) {
@@ -113,4 +115,43 @@ TEST_CASE("soil bin case: the report JSON carries the per-layer numbers and the 
   CHECK(j["cross_layers"].size() == 3);
   CHECK(j["cross_layers"][0]["source"] == "mixed");
   CHECK(j["choices"]["soil_elastic"].get<std::string>().find("G = 1e7") != std::string::npos);
+}
+
+TEST_CASE("soil bin case: the settling procedure keys", "[soil_bin]") {
+  {   // defaults: cohesion and rolling friction off while settling, half the friction, 1 g
+    const std::string p = write_case("settle_default", "[soil_bin]\n");
+    trench::cases::SoilBinCase c;
+    trench::cases::load_soil_bin_case(p, c);
+    CHECK(c.spec.settle_surface_energy_factor == 0.0);
+    CHECK(c.spec.settle_friction_factor == 0.5);
+    CHECK(c.spec.settle_rolling_friction_factor == 0.0);
+    CHECK(c.spec.settle_gravity_factor == 1.0);
+    fs::remove(p);
+  }
+  const std::string p = write_case("settle", R"([soil_bin]
+settle_surface_energy_factor = 0.25
+settle_friction_factor = 0.5
+settle_rolling_friction_factor = 0.1
+settle_gravity_factor = 3.0
+)");
+  trench::cases::SoilBinCase c;
+  trench::cases::load_soil_bin_case(p, c);
+  CHECK(c.spec.settle_surface_energy_factor == 0.25);
+  CHECK(c.spec.settle_friction_factor == 0.5);
+  CHECK(c.spec.settle_rolling_friction_factor == 0.1);
+  CHECK(c.spec.settle_gravity_factor == 3.0);
+  // generation settings: informational lines of the state file's summary (a bin built with other
+  // settling loads into the same case physics)
+  const std::string sum = dem::soil_bin_spec_summary(c.spec);
+  CHECK(sum.find("gen.settle_friction_factor = 0.5") != std::string::npos);
+  CHECK(sum.find("\nsettle_") == std::string::npos);
+  // and the report says how the bed was settled
+  dem::SoilBinReport r;
+  r.layers.resize(3);
+  const nlohmann::json j = trench::apps::soil_bin_report_json(c.spec, r);
+  CHECK(j["settling"]["procedure"]["rolling_friction_factor"] == Approx(0.1));
+  CHECK(j["settling"]["procedure"]["gravity_factor"] == Approx(3.0));
+  CHECK(j["layers"][0].contains("solid_fraction_interior"));
+  CHECK(j["choices"]["bulk_density_note"].get<std::string>().find("particle density") != std::string::npos);
+  fs::remove(p);
 }

@@ -21,6 +21,11 @@
 
 namespace fs = std::filesystem;
 
+// Packing the tiny bin (4 mm particles in a 40 x 30 x 30 mm box, wall bands a large part of each
+// layer) reaches with the default settling laws; measured values in the test's INFO.
+#define TINY_MIN_SOLID_FRACTION 0.50
+#define TINY_MIN_INTERIOR 0.55
+
 namespace {
 
 // A tiny bin: 40 x 30 x 30 mm, 4 mm particles, three 10 mm layers (a few hundred particles).
@@ -177,6 +182,75 @@ TEST_CASE("soil bin: the tiny bin builds, is level, layered and quiet", "[soil_b
   // the time step follows the rule: 15 % of Rayleigh, within the stable limit
   CHECK(r.dt == Approx(std::min(0.15 * r.rayleigh, 0.9 * 0.3 * r.stable)));
   CHECK(r.dt < 0.3 * r.stable);
+}
+
+TEST_CASE("soil bin: settling laws scale cohesion and friction, the full laws come back", "[soil_bin]") {
+  dem::SoilBinSpec s = tiny_spec();
+  s.settle_surface_energy_factor = 0.0;
+  s.settle_friction_factor = 0.5;
+  s.settle_rolling_friction_factor = 0.25;
+  dem::Simulation sim;
+  const dem::SoilBinSetup su = dem::setup_soil_bin(s, sim);
+  const int a = su.layer_material[0], b = su.layer_material[1];
+  dem::install_soil_interactions(s, su, sim, true);
+  CHECK_FALSE(sim.materials.law(a, a).jkr);
+  CHECK(sim.materials.law(a, a).gamma == 0.0);
+  CHECK(sim.materials.law(a, a).mu_s == Approx(0.5 * 0.6));
+  CHECK(sim.materials.law(a, a).mu_r == Approx(0.25 * 0.2));
+  CHECK(sim.materials.law(a, b).mu_r == Approx(0.25 * 0.5 * (0.2 + 0.198)));
+  CHECK(sim.materials.law(a, su.steel).mu_s == Approx(0.5 * 0.396));
+  CHECK(sim.materials.law(a, a).bond.normal_strength == Approx(4.893e7));   // bonds untouched
+  dem::install_soil_interactions(s, su, sim, false);
+  CHECK(sim.materials.law(a, a).jkr);
+  CHECK(sim.materials.law(a, a).gamma == Approx(9.981));
+  CHECK(sim.materials.law(a, a).mu_s == Approx(0.6));
+  CHECK(sim.materials.law(a, b).gamma == Approx(std::sqrt(9.981 * 7.078)));
+  CHECK(sim.materials.law(a, su.steel).mu_s == Approx(0.396));
+  s.settle_gravity_factor = 0.5;
+  CHECK_THROWS_WITH(s.validate(), Catch::Contains("settle_gravity_factor"));
+}
+
+TEST_CASE("soil bin: settled without cohesion, the tiny bin packs densely and ends with the full laws", "[soil_bin]") {
+  Built& b = shared_bin();
+  const dem::SoilBinReport& r = b.rep;
+  const dem::SoilBinSpec spec = tiny_spec();
+  REQUIRE(spec.settle_surface_energy_factor == 0.0);   // the default
+  for (const auto& L : r.layers) {
+    INFO(L.name << ": solid fraction " << L.solid_fraction << ", interior " << L.solid_fraction_interior
+                << ", before cohesion " << L.solid_fraction_settled);
+    CHECK(L.solid_fraction >= TINY_MIN_SOLID_FRACTION);
+    CHECK(L.solid_fraction_settled >= TINY_MIN_SOLID_FRACTION);
+    CHECK(L.solid_fraction_interior >= TINY_MIN_INTERIOR);
+    CHECK(L.solid_fraction_interior < 0.66);   // a sphere packing, not overlapping spheres
+  }
+  // after the build every layer has its full parameters: JKR on, the layer's friction
+  const dem::Simulation& sim = *b.sim;
+  for (std::size_t k = 0; k < spec.layers.size(); ++k) {
+    const int m = sim.materials.find(spec.layers[k].soil.name);
+    REQUIRE(m >= 0);
+    const dem::ContactLaw& law = sim.materials.law(m, m);
+    CHECK(law.jkr);
+    CHECK(law.gamma == Approx(spec.layers[k].soil_soil.surface_energy));
+    CHECK(law.mu_s == Approx(spec.layers[k].soil_soil.static_friction));
+    CHECK(law.mu_r == Approx(spec.layers[k].soil_soil.rolling_friction));
+  }
+}
+
+TEST_CASE("soil bin: settling with the paper's cohesion on packs looser (the old procedure)", "[soil_bin]") {
+  dem::SoilBinSpec s = tiny_spec();
+  s.settle_surface_energy_factor = 1.0;
+  s.settle_friction_factor = 1.0;
+  s.settle_rolling_friction_factor = 1.0;
+  s.form_bonds = false;
+  s.resettle_time = s.relax_time = 0.002;
+  dem::Simulation sim;
+  const dem::SoilBinReport sticky = dem::build_soil_bin(s, sim, nullptr);
+  const dem::SoilBinReport& dense = shared_bin().rep;
+  for (std::size_t k = 0; k < dense.layers.size(); ++k) {
+    INFO(dense.layers[k].name << ": cohesive settling " << sticky.layers[k].solid_fraction << ", default "
+                              << dense.layers[k].solid_fraction);
+    CHECK(sticky.layers[k].solid_fraction < dense.layers[k].solid_fraction - 0.05);
+  }
 }
 
 TEST_CASE("soil bin: generation is deterministic for a seed and thread count", "[soil_bin]") {
