@@ -13,6 +13,13 @@ target_link_libraries(trench_apps_core PUBLIC trench_dem nlohmann_json::nlohmann
 target_compile_definitions(trench_apps_core PUBLIC TRENCH_VERSION="${PROJECT_VERSION}")
 add_dependencies(trench_apps_core trench_embedded)
 
+# The command itself draws pictures, so it needs VTK; with TRENCH_WITH_VTK=OFF only the libraries
+# (dem, tool, coupling, calibration, lab, the case readers) and their tests are built.
+if(NOT TRENCH_WITH_VTK)
+  message(STATUS "TRENCH_WITH_VTK=OFF: trench-simulation is not built (it needs viz_offscreen)")
+  return()
+endif()
+
 # The trench run (issue #4): case reader and run command, and its pictures (the only app code
 # that calls viz_offscreen/).
 add_library(trench_apps_trench STATIC trench_case.cpp cmd_trench.cpp trench_pictures.cpp)

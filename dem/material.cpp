@@ -131,6 +131,13 @@ void MaterialTable::resolve(int a, int b) {
   L.eta_r = p.rolling_damping;
   L.gamma = p.surface_energy;
   L.jkr = p.surface_energy > 0;
+  if (L.jkr) {
+    const double pi = std::numbers::pi;
+    L.jkr_c = 2.0 * std::sqrt(pi * L.gamma / L.E_star);
+    L.jkr_cbrt_c = std::cbrt(L.jkr_c);
+    L.jkr_dc = std::cbrt(27.0 * pi * pi * L.gamma * L.gamma / (16.0 * L.E_star * L.E_star));
+    L.jkr_f = 4.0 * std::sqrt(pi * L.gamma * L.E_star);
+  }
   L.bond = p.bond;
   laws_[a * n_ + b] = L;
 }

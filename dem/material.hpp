@@ -61,6 +61,11 @@ struct ContactLaw {
   double eta_r = 0.3;
   double gamma = 0;       // surface energy; > 0 switches the JKR cohesion term on
   bool jkr = false;
+  // JKR constants of the pair, so that a contact needs one cube root of R* (cohesion_jkr.hpp):
+  double jkr_c = 0;          // c = 2 sqrt(pi gamma / E*), m^0.5
+  double jkr_cbrt_c = 0;     // c^(1/3)
+  double jkr_dc = 0;         // (27 pi^2 gamma^2 / (16 E*^2))^(1/3): delta_c = jkr_dc R*^(1/3)
+  double jkr_f = 0;          // 4 sqrt(pi gamma E*): adhesive force coefficient
   BondParams bond;
 };
 

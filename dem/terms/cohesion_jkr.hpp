@@ -52,17 +52,38 @@ struct CohesionJkr {
     return 4.0 * E_star * a * a * a / (3.0 * R) - 4.0 * std::sqrt(std::numbers::pi * gamma * E_star) * a * std::sqrt(a);
   }
 
+  // Newton solve on the stable branch with the pair's constants; cbrt_R = R^(1/3).
+  // Stops at a relative step of 1e-13 (the tests check the inverse to 1e-10).
+  static double contact_radius_fast(double delta, double R, double cbrt_R, const ContactLaw& L) {
+    const double c = L.jkr_c;
+    const double s_min = L.jkr_cbrt_c * cbrt_R * 0.6299605249474366;   // (cR/4)^(1/3)
+    double s = std::sqrt(std::sqrt(R * std::max(delta, 0.0))) + L.jkr_cbrt_c * cbrt_R;   // f(s) >= 0
+    const double invR = 1.0 / R;
+    for (int it = 0; it < 60; ++it) {
+      const double s3 = s * s * s;
+      const double f = s3 * s * invR - c * s - delta;
+      const double fp = 4.0 * s3 * invR - c;
+      if (fp <= 0) break;
+      const double ds = f / fp;
+      s -= ds;
+      if (s < s_min) { s = s_min; break; }
+      if (std::abs(ds) <= 1e-13 * s) break;
+    }
+    return s * s;
+  }
+
   // Returns true when the adhesive contact is active, filling the normal result.
   static bool normal(const ContactGeometry& g, const ContactLaw& L, unsigned char& flags, NormalResult& r) {
-    const double dc = critical_overlap(g.R, L.gamma, L.E_star);
+    const double cbrt_R = std::cbrt(g.R);
+    const double dc = L.jkr_dc * cbrt_R;
     if (g.delta >= 0) flags |= kEstablished;
     else if (!(flags & kEstablished) || g.delta <= -dc) {
       flags &= static_cast<unsigned char>(~kEstablished);
       r = NormalResult{};
       return false;
     }
-    r.a = contact_radius(g.delta, g.R, L.gamma, L.E_star);
-    r.f_elastic = force(r.a, g.R, L.gamma, L.E_star);
+    r.a = contact_radius_fast(g.delta, g.R, cbrt_R, L);
+    r.f_elastic = 4.0 * L.E_star * r.a * r.a * r.a / (3.0 * g.R) - L.jkr_f * r.a * std::sqrt(r.a);
     r.S_n = 2.0 * L.E_star * r.a;
     r.friction_load = std::max(0.0, r.f_elastic + 2.0 * pull_off_force(g.R, L.gamma));
     return true;

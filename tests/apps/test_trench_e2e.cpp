@@ -263,30 +263,22 @@ void resume_checks(Runs& R) {
 
 // KNOWN FAILURE (reported with issue #4): with the JKR-only coarse bed the soil flows back
 // behind this small shovel and heaps beside it, so most stations find no trench open at the
-// original surface level. CHECK_NOFAIL: Catch reports each failed check but the test passes.
-// Make them CHECKs once the soil model opens a trench here.
+// original surface level. These are real checks in a test case tagged [!shouldfail]: it passes
+// while at least one of them fails, and turns red the day they all pass, so that the tag is
+// removed then (and cannot hide a regression of the other checks, which live in their own case).
 void opening_checks(Runs& R) {
-  int failed = 0, total = 0;
-  auto expect = [&](bool ok, const std::string& what, const json& s) {
-    ++total;
-    CHECK_NOFAIL(ok);
-    if (!ok) {
-      ++failed;
-      std::printf("trench e2e: KNOWN FAILURE %s: %s\n", s["case"].get<std::string>().c_str(), what.c_str());
-    }
-  };
   for (const json* s : {&R.a, &R.b}) {
     const json& w = (*s)["trench_width_mm"];
     const json &hl = (*s)["ridge_height_left_mm"], &hr = (*s)["ridge_height_right_mm"];
     const double tw = 1e3 * R.fx.sp.width;
-    expect((*s)["valid_stations"].get<int>() >= 3, "at least 3 of 5 stations show an open trench", *s);
-    expect(w.is_number() && w.get<double>() > 0.5 * tw && w.get<double>() < 2.5 * tw,
-           "trench width within 0.5-2.5 x the tool width (" + w.dump() + " mm)", *s);
-    expect(hl.is_number() && hl.get<double>() > 0, "left ridge above z0", *s);
-    expect(hr.is_number() && hr.get<double>() > 0, "right ridge above z0", *s);
-    expect((*s)["trench_area_m2"].is_number() && (*s)["trench_area_m2"].get<double>() > 0, "trench area > 0", *s);
+    INFO("case " << (*s)["case"].get<std::string>() << ": width " << w.dump() << " mm, ridges " << hl.dump() << " / "
+                 << hr.dump() << " mm, valid stations " << (*s)["valid_stations"].get<int>());
+    CHECK((*s)["valid_stations"].get<int>() >= 3);
+    CHECK((w.is_number() && w.get<double>() > 0.5 * tw && w.get<double>() < 2.5 * tw));
+    CHECK((hl.is_number() && hl.get<double>() > 0));
+    CHECK((hr.is_number() && hr.get<double>() > 0));
+    CHECK(((*s)["trench_area_m2"].is_number() && (*s)["trench_area_m2"].get<double>() > 0));
   }
-  std::printf("trench e2e: trench-opening checks: %d of %d fail (known, see test_trench_e2e.cpp)\n", failed, total);
 }
 
 }  // namespace
@@ -298,8 +290,11 @@ TEST_CASE("trench_e2e_short_trench_two_depths", "[trench][e2e]") {
   draft_checks(R);
   mass_checks(R);
   output_checks(R);
-  opening_checks(R);
   resume_checks(R);
+}
+
+TEST_CASE("trench_e2e_trench_opens_and_ridges_form", "[trench][e2e][!shouldfail]") {
+  opening_checks(runs());
 }
 #else
 }  // namespace

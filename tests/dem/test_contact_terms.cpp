@@ -64,6 +64,16 @@ TEST_CASE("JKR V2: pull-off force, critical overlap and the contact-radius solve
       }
       REQUIRE_THAT(-F(0.5 * (lo + hi)), WithinRel(J::pull_off_force(R, gamma), 1e-6));
       REQUIRE_THAT(J::pull_off_force(R, gamma), WithinRel(3 * pi * gamma * R, 1e-15));
+      // the kernel's solve with the pair's precomputed constants agrees with the reference
+      InteractionParams ip = fixtures::frictionless();
+      ip.surface_energy = gamma;
+      MaterialTable t;
+      const double nu = 0.3, Ey = E * 2 * (1 - nu * nu);   // E* of two equal materials = E / (2 (1 - nu^2))
+      int m = t.add_material(Material{"m", 2500, Ey, 0, nu});
+      t.set_interaction(m, m, ip);
+      REQUIRE_THAT(t.law(m, m).E_star, WithinRel(E, 1e-12));
+      for (double d : {-0.9 * dc, -0.3 * dc, 0.0, 2 * dc, 50 * dc})
+        REQUIRE_THAT(J::contact_radius_fast(d, R, std::cbrt(R), t.law(m, m)), WithinRel(J::contact_radius(d, R, gamma, E), 1e-10));
       // at delta_c the force is 5/9 of the pull-off force (displacement-controlled separation)
       REQUIRE_THAT(-F(-dc * (1 - 1e-9)), WithinRel(5.0 / 9.0 * J::pull_off_force(R, gamma), 1e-3));
     }
