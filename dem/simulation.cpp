@@ -329,19 +329,78 @@ void Simulation::rebuild(bool allow_sort) {
 
 void Simulation::compute_forces() {
   const std::size_t n = particles.size();
-  {
-    StageTimer st{timers, Stage::Pair};
-    const Vec3 g = params.gravity;
-#pragma omp parallel for schedule(static) num_threads(nt())
-    for (std::size_t i = 0; i < n; ++i) {
-      particles.f[i] = particles.mass[i] * g;
-      particles.t[i].setZero();
+  const int nt = this->nt();
+  contacts_ = wall_contacts_ = 0;
+  if (nt == 1) {
+    {
+      StageTimer st{timers, Stage::Pair};
+      const Vec3 g = params.gravity;
+      for (std::size_t i = 0; i < n; ++i) {
+        particles.f[i] = particles.mass[i] * g;
+        particles.t[i].setZero();
+      }
+      contacts_ = pair_range(0, n, particles.f.data(), particles.t.data());
     }
-    pair_forces();
-  }
-  {
-    StageTimer st{timers, Stage::Wall};
-    wall_forces();
+    {
+      StageTimer st{timers, Stage::Wall};
+      for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+        Vec3 acc = Vec3::Zero();
+        wall_contacts_ += wall_range(wi, 0, wall_lists_[wi].particle.size(), particles.f.data(), particles.t.data(), acc);
+        wall_force_[wi] = acc;
+      }
+    }
+  } else {
+    // One parallel region with a single barrier: every thread adds its pair and wall contacts
+    // into its own buffers, then the buffers are summed in thread order (deterministic for a
+    // fixed thread count). Few synchronisation points matter on a shared, noisy machine.
+    for (int t = 0; t < nt; ++t) {
+      fbuf_[t].resize(n);
+      tbuf_[t].resize(n);
+    }
+    const std::size_t nw = walls.size();
+    std::vector<Vec3> wacc(static_cast<std::size_t>(nt) * nw, Vec3::Zero());
+    std::size_t contacts = 0, wcontacts = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    double t_pair = 0;
+#pragma omp parallel num_threads(nt) reduction(+ : contacts, wcontacts)
+    {
+      const int tid = omp_get_thread_num();
+      Vec3* F = fbuf_[tid].data();
+      Vec3* T = tbuf_[tid].data();
+      std::fill(fbuf_[tid].begin(), fbuf_[tid].end(), Vec3::Zero());
+      std::fill(tbuf_[tid].begin(), tbuf_[tid].end(), Vec3::Zero());
+      {
+        const std::size_t b = n * tid / nt, e = n * (tid + 1) / nt;   // static split by particle
+        contacts += pair_range(b, e, F, T);
+      }
+      if (tid == 0) t_pair = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (std::size_t wi = 0; wi < nw; ++wi) {
+        const std::size_t m = wall_lists_[wi].particle.size();
+        wcontacts += wall_range(wi, m * tid / nt, m * (tid + 1) / nt, F, T, wacc[tid * nw + wi]);
+      }
+#pragma omp barrier
+      const Vec3 g = params.gravity;
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        Vec3 f = particles.mass[i] * g, t = Vec3::Zero();
+        for (int b = 0; b < nt; ++b) {
+          f += fbuf_[b][i];
+          t += tbuf_[b][i];
+        }
+        particles.f[i] = f;
+        particles.t[i] = t;
+      }
+    }
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    timers.seconds[static_cast<int>(Stage::Pair)] += t_pair;
+    timers.seconds[static_cast<int>(Stage::Wall)] += total - t_pair;
+    for (std::size_t wi = 0; wi < nw; ++wi) {
+      Vec3 sum = Vec3::Zero();
+      for (int t = 0; t < nt; ++t) sum += wacc[t * nw + wi];
+      wall_force_[wi] = sum;
+    }
+    contacts_ = contacts;
+    wall_contacts_ = wcontacts;
   }
   {
     StageTimer st{timers, Stage::External};
@@ -349,13 +408,7 @@ void Simulation::compute_forces() {
   }
 }
 
-void Simulation::pair_forces() {
-  const std::size_t n = particles.size();
-  const int nt = this->nt();
-  for (int t = 1; t < nt; ++t) {
-    fbuf_[t].resize(n);
-    tbuf_[t].resize(n);
-  }
+std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3* T) {
   const Vec3* x = particles.x.data();
   const Vec3* v = particles.v.data();
   const Vec3* w = particles.w.data();
@@ -363,151 +416,111 @@ void Simulation::pair_forces() {
   const double* mass = particles.mass.data();
   const double* inert = particles.inertia.data();
   const int* mat = particles.material.data();
-  const int nm = materials.size();
   const double dt = params.dt;
   const double margin = margin_;
   std::size_t contacts = 0;
-#pragma omp parallel num_threads(nt) reduction(+ : contacts)
-  {
-    const int tid = omp_get_thread_num();
-    Vec3* F = tid == 0 ? particles.f.data() : fbuf_[tid].data();
-    Vec3* T = tid == 0 ? particles.t.data() : tbuf_[tid].data();
-    if (tid != 0) {
-      std::fill(fbuf_[tid].begin(), fbuf_[tid].end(), Vec3::Zero());
-      std::fill(tbuf_[tid].begin(), tbuf_[tid].end(), Vec3::Zero());
-    }
-#pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t kb = nl_.offset[i], ke = nl_.offset[i + 1];
-      if (kb == ke) continue;
-      const Vec3 xi = x[i], vi = v[i], wi = w[i];
-      const double ri = rad[i], mi = mass[i];
-      const ContactLaw* Li = &materials.law(mat[i], 0);
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (std::uint32_t k = kb; k < ke; ++k) {
-        const Index j = nl_.nbr[k];
-        const Vec3 d = xi - x[j];
-        const double d2 = d.squaredNorm();
-        const double rsum = ri + rad[j];
-        const ContactLaw& L = Li[mat[j]];
-        const double reach = L.jkr ? rsum + margin : rsum;
-        if (d2 >= reach * reach) {
-          if (touching_[k]) {
-            shear_[k].setZero();
-            if (need_roll_) roll_[k].setZero();
-            touching_[k] = 0;
-          }
-          if (need_flags_) flags_[k] = 0;
-          continue;
+  for (std::size_t i = i0; i < i1; ++i) {
+    const std::uint32_t kb = nl_.offset[i], ke = nl_.offset[i + 1];
+    if (kb == ke) continue;
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = rad[i], mi = mass[i];
+    const ContactLaw* Li = &materials.law(mat[i], 0);
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    for (std::uint32_t k = kb; k < ke; ++k) {
+      const Index j = nl_.nbr[k];
+      const Vec3 d = xi - x[j];
+      const double d2 = d.squaredNorm();
+      const double rsum = ri + rad[j];
+      const ContactLaw& L = Li[mat[j]];
+      const double reach = L.jkr ? rsum + margin : rsum;
+      if (d2 >= reach * reach) {
+        if (touching_[k]) {
+          shear_[k].setZero();
+          if (need_roll_) roll_[k].setZero();
+          touching_[k] = 0;
         }
-        ContactGeometry g;
-        const double dist = std::sqrt(d2);
-        g.n = d / dist;
-        g.delta = rsum - dist;
-        const double rj = rad[j], mj = mass[j];
-        g.R = ri * rj / rsum;
-        g.m = mi * mj / (mi + mj);
-        g.li = ri - 0.5 * g.delta;
-        g.lj = rj - 0.5 * g.delta;
-        const Vec3 vrel = vi - v[j] - (g.li * wi + g.lj * w[j]).cross(g.n);
-        g.vn = vrel.dot(g.n);
-        g.vt = vrel - g.vn * g.n;
-        g.dt = dt;
-        if (L.rolling != RollingModel::None) {
-          Vec3 wr = wi - w[j];
-          g.w_roll = wr - wr.dot(g.n) * g.n;
-          g.I_roll = 1.0 / (1.0 / (inert[i] + mi * g.li * g.li) + 1.0 / (inert[j] + mj * g.lj * g.lj));
-        } else {
-          g.w_roll.setZero();
-          g.I_roll = 0;
-        }
-        ContactHistory h{&shear_[k], need_roll_ ? &roll_[k] : nullptr, need_flags_ ? &flags_[k] : nullptr};
-        ContactOutput out;
-        evaluate_contact(g, L, h, out);
-        touching_[k] = out.touching;
-        if (!out.touching) continue;
-        ++contacts;
-        fi += out.force;
-        ti += out.torque_i;
-        F[j] -= out.force;
-        T[j] += out.torque_j;
+        if (need_flags_) flags_[k] = 0;
+        continue;
       }
-      F[i] += fi;
-      T[i] += ti;
+      ContactGeometry g;
+      const double dist = std::sqrt(d2);
+      g.n = d / dist;
+      g.delta = rsum - dist;
+      const double rj = rad[j], mj = mass[j];
+      g.R = ri * rj / rsum;
+      g.m = mi * mj / (mi + mj);
+      g.li = ri - 0.5 * g.delta;
+      g.lj = rj - 0.5 * g.delta;
+      const Vec3 vrel = vi - v[j] - (g.li * wi + g.lj * w[j]).cross(g.n);
+      g.vn = vrel.dot(g.n);
+      g.vt = vrel - g.vn * g.n;
+      g.dt = dt;
+      if (L.rolling != RollingModel::None) {
+        Vec3 wr = wi - w[j];
+        g.w_roll = wr - wr.dot(g.n) * g.n;
+        g.I_roll = 1.0 / (1.0 / (inert[i] + mi * g.li * g.li) + 1.0 / (inert[j] + mj * g.lj * g.lj));
+      } else {
+        g.w_roll.setZero();
+        g.I_roll = 0;
+      }
+      ContactHistory h{&shear_[k], need_roll_ ? &roll_[k] : nullptr, need_flags_ ? &flags_[k] : nullptr};
+      ContactOutput out;
+      evaluate_contact(g, L, h, out);
+      touching_[k] = out.touching;
+      if (!out.touching) continue;
+      ++contacts;
+      fi += out.force;
+      ti += out.torque_i;
+      F[j] -= out.force;
+      T[j] += out.torque_j;
     }
-    (void)nm;
+    F[i] += fi;
+    T[i] += ti;
   }
-  if (nt > 1) {
-    Vec3* f = particles.f.data();
-    Vec3* t = particles.t.data();
-#pragma omp parallel for schedule(static) num_threads(nt)
-    for (std::size_t i = 0; i < n; ++i)
-      for (int b = 1; b < nt; ++b) {
-        f[i] += fbuf_[b][i];
-        t[i] += tbuf_[b][i];
-      }
-  }
-  contacts_ = contacts;
+  return contacts;
 }
 
-void Simulation::wall_forces() {
-  const int nt = this->nt();
-  std::size_t total = 0;
-  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
-    const Wall& wall = walls[wi];
-    WallContactList& L = wall_lists_[wi];
-    const Vec3 vw = wall.current_velocity(time);
-    const std::size_t m = L.particle.size();
-    std::vector<Vec3> part(nt, Vec3::Zero());
-    std::size_t cnt = 0;
-#pragma omp parallel num_threads(nt) reduction(+ : cnt)
-    {
-      Vec3 acc = Vec3::Zero();
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < m; ++k) {
-        const Index i = L.particle[k];
-        const Vec3 xi = particles.x[i];
-        ContactGeometry g;
-        double dist;
-        if (!wall.closest(xi, g.n, dist)) continue;
-        const double ri = particles.radius[i];
-        const ContactLaw& law = materials.law(particles.material[i], wall.material);
-        g.delta = ri - dist;
-        if (g.delta < -(law.jkr ? margin_ : 0.0) || (wall.type == WallType::Plane && dist < -ri)) {
-          L.shear[k].setZero();
-          L.roll[k].setZero();
-          L.flags[k] = 0;
-          continue;
-        }
-        g.R = ri;
-        g.m = particles.mass[i];
-        g.li = dist;
-        g.lj = 0;
-        const Vec3 wi = particles.w[i];
-        const Vec3 vrel = particles.v[i] - vw - g.li * wi.cross(g.n);
-        g.vn = vrel.dot(g.n);
-        g.vt = vrel - g.vn * g.n;
-        g.dt = params.dt;
-        g.w_roll = wi - wi.dot(g.n) * g.n;
-        g.I_roll = particles.inertia[i] + g.m * g.li * g.li;
-        ContactHistory h{&L.shear[k], &L.roll[k], &L.flags[k]};
-        ContactOutput out;
-        evaluate_contact(g, law, h, out);
-        if (!out.touching) continue;
-        ++cnt;
-        particles.f[i] += out.force;
-        particles.t[i] += out.torque_i;
-        acc -= out.force;
-      }
-      part[omp_get_thread_num()] = acc;
+std::size_t Simulation::wall_range(std::size_t wi, std::size_t k0, std::size_t k1, Vec3* F, Vec3* T, Vec3& acc) {
+  const Wall& wall = walls[wi];
+  WallContactList& L = wall_lists_[wi];
+  const Vec3 vw = wall.current_velocity(time);
+  std::size_t cnt = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const Index i = L.particle[k];
+    const Vec3 xi = particles.x[i];
+    ContactGeometry g;
+    double dist;
+    if (!wall.closest(xi, g.n, dist)) continue;
+    const double ri = particles.radius[i];
+    const ContactLaw& law = materials.law(particles.material[i], wall.material);
+    g.delta = ri - dist;
+    if (g.delta < -(law.jkr ? margin_ : 0.0) || (wall.type == WallType::Plane && dist < -ri)) {
+      L.shear[k].setZero();
+      L.roll[k].setZero();
+      L.flags[k] = 0;
+      continue;
     }
-    Vec3 sum = Vec3::Zero();
-    for (const auto& p : part) sum += p;
-    wall_force_[wi] = sum;
-    total += cnt;
+    g.R = ri;
+    g.m = particles.mass[i];
+    g.li = dist;
+    g.lj = 0;
+    const Vec3 wi = particles.w[i];
+    const Vec3 vrel = particles.v[i] - vw - g.li * wi.cross(g.n);
+    g.vn = vrel.dot(g.n);
+    g.vt = vrel - g.vn * g.n;
+    g.dt = params.dt;
+    g.w_roll = wi - wi.dot(g.n) * g.n;
+    g.I_roll = particles.inertia[i] + g.m * g.li * g.li;
+    ContactHistory h{&L.shear[k], &L.roll[k], &L.flags[k]};
+    ContactOutput out;
+    evaluate_contact(g, law, h, out);
+    if (!out.touching) continue;
+    ++cnt;
+    F[i] += out.force;
+    T[i] += out.torque_i;
+    acc -= out.force;
   }
-  wall_contacts_ = total;
+  return cnt;
 }
 
 Simulation::State Simulation::capture() const {

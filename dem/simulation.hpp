@@ -126,8 +126,11 @@ class Simulation {
   void prepare();   // validation, time-step check, buffers
   void rebuild(bool allow_sort);
   void compute_forces();
-  void pair_forces();
-  void wall_forces();
+  // Contacts of particles [i0, i1) with their half-list partners / of entries [k0, k1) of wall
+  // wi's list, added into F and T (a thread's buffers, or the particles' own arrays); the
+  // reaction on the wall into acc. Return the number touching.
+  std::size_t pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3* T);
+  std::size_t wall_range(std::size_t wi, std::size_t k0, std::size_t k1, Vec3* F, Vec3* T, Vec3& acc);
   void move_walls();
 
   int nt() const { return particles.size() >= params.parallel_min_particles ? params.threads : 1; }
