@@ -92,14 +92,39 @@ int run_scene(const std::string& case_path, const std::string& case_text, const 
       sc.run.output_interval > 0 ? std::max(1LL, static_cast<long long>(std::llround(sc.run.output_interval / sim.params.dt))) : 0;
   write_rows(csv, sim);
   Progress prog("scene", sc.run.duration);
+  // bonds.csv: formed, active and broken bonds over time, broken ones also per soil layer (the
+  // lower layer index of the pair, dem/bonds.hpp)
+  std::ofstream bcsv;
+  int nlayers = 0;
+  if (bonds) {
+    for (int l : sim.particles.layer) nlayers = std::max(nlayers, l + 1);
+    bcsv.open(out.file("bonds.csv"));
+    bcsv << "t,formed,active,broken";
+    for (int l = 0; l < nlayers; ++l) bcsv << ",broken_layer_" << l;
+    bcsv << "\n";
+  }
+  auto write_bonds = [&] {
+    if (!bonds) return;
+    bcsv << sim.time << "," << bonds->formed() << "," << bonds->active() << "," << bonds->broken();
+    const auto& by = bonds->broken_by_layer();
+    for (int l = 0; l < nlayers; ++l) bcsv << "," << (static_cast<std::size_t>(l) < by.size() ? by[l] : 0);
+    bcsv << "\n";
+  };
   for (long long s = 1; s <= nsteps; ++s) {
     sim.step();
-    if ((every > 0 && s % every == 0) || s == nsteps) write_rows(csv, sim);
+    if ((every > 0 && s % every == 0) || s == nsteps) {
+      write_rows(csv, sim);
+      write_bonds();
+    }
     prog.update(sim.time, sim.step_count);
   }
   prog.finish(sim.time, sim.step_count);
   csv.close();
   if (!csv) throw std::runtime_error("writing particles.csv failed");
+  if (bonds) {
+    bcsv.close();
+    if (!bcsv) throw std::runtime_error("writing bonds.csv failed");
+  }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j = simulation_summary(sim);
   j["case"] = sc.path;
