@@ -1,4 +1,5 @@
 #include "apps/cmd_trench.hpp"
+#include "apps/xvfb_reexec.hpp"
 
 #include <unistd.h>
 
@@ -44,39 +45,14 @@ std::vector<std::string>& command_line() {
 volatile std::sig_atomic_t g_stop = 0;
 extern "C" void on_signal(int) { g_stop = 1; }
 
-bool in_path(const std::string& prog) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream ss(path);
-  std::string d;
-  while (std::getline(ss, d, ':'))
-    if (!d.empty() && ::access((fs::path(d) / prog).c_str(), X_OK) == 0) return true;
-  return false;
-}
-
 // No X display: re-exec this very command under `xvfb-run -a` when it is installed (once: the
 // variable TRENCH_UNDER_XVFB marks the child), else fail with what to do.
 void ensure_display() {
   std::string why;
   if (pictures_display_available(&why)) return;
-  const bool child = std::getenv("TRENCH_UNDER_XVFB") != nullptr;
-  if (!child && in_path("xvfb-run") && !command_line().empty()) {
-    std::fprintf(stderr, "run: no X display (%s): re-running under xvfb-run -a for the offscreen pictures\n", why.c_str());
-    std::fflush(stderr);
-    ::setenv("TRENCH_UNDER_XVFB", "1", 1);
-    std::error_code ec;
-    fs::path self = fs::read_symlink("/proc/self/exe", ec);
-    std::vector<std::string> args{"xvfb-run", "-a", "-s", "-screen 0 1920x1080x24",
-                                  ec ? command_line()[0] : self.string()};
-    for (std::size_t i = 1; i < command_line().size(); ++i) args.push_back(command_line()[i]);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execvp("xvfb-run", argv.data());
-    throw std::runtime_error(std::string("cannot execute xvfb-run: ") + std::strerror(errno));
-  }
-  throw std::runtime_error("no X display for the offscreen pictures (" + why +
-                           (child ? "; already under xvfb-run" : "; xvfb-run is not installed") +
+  std::string why_not;
+  reexec_under_xvfb("run", why, why_not);   // returns only when it could not re-run
+  throw std::runtime_error("no X display for the offscreen pictures (" + why + "; " + why_not +
                            "). Install Xvfb (apt-get install xvfb) so the command re-runs itself under xvfb-run -a, "
                            "set DISPLAY, or pass --no-pictures.");
 }

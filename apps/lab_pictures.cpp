@@ -1,4 +1,5 @@
 #include "apps/lab_pictures.hpp"
+#include "apps/xvfb_reexec.hpp"
 
 #include <unistd.h>
 
@@ -18,16 +19,6 @@ namespace fs = std::filesystem;
 namespace trench::apps {
 
 namespace {
-bool on_path(const std::string& prog) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream ss(path);
-  std::string d;
-  while (std::getline(ss, d, ':'))
-    if (!d.empty() && ::access((fs::path(d) / prog).c_str(), X_OK) == 0) return true;
-  return false;
-}
-
 std::string no_display(const std::string& why, const std::string& files) {
   return "no X display (" + why + "): " + files +
          " not drawn. Run under `xvfb-run -a` (package xvfb; the command re-runs itself under it when xvfb-run is "
@@ -55,25 +46,9 @@ LabPictures draw(const std::string& names, F&& f) {
 void lab_reexec_under_xvfb_if_needed() {
   std::string why;
   if (viz::display_available(&why)) return;
-  if (std::getenv("TRENCH_UNDER_XVFB") != nullptr || !on_path("xvfb-run")) return;
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::vector<std::string> cmd;
-  std::string a;
-  while (std::getline(f, a, '\0')) cmd.push_back(a);
-  if (cmd.empty()) return;
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) cmd[0] = self.string();
-  std::fprintf(stderr, "lab: no X display (%s): re-running under xvfb-run -a for the PNGs\n", why.c_str());
-  std::fflush(stderr);
-  ::setenv("TRENCH_UNDER_XVFB", "1", 1);
-  std::vector<std::string> args{"xvfb-run", "-a", "-s", "-screen 0 1920x1080x24"};
-  args.insert(args.end(), cmd.begin(), cmd.end());
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  ::execvp("xvfb-run", argv.data());
-  std::fprintf(stderr, "lab: cannot execute xvfb-run (%s); the PNGs will be skipped\n", std::strerror(errno));
+  std::string why_not;
+  reexec_under_xvfb("lab", why, why_not);   // returns only when it could not re-run
+  std::fprintf(stderr, "lab: no X display (%s; %s): the PNGs will be skipped\n", why.c_str(), why_not.c_str());
 }
 
 LabPictures draw_aor_pictures(const fs::path& dir, const lab::AorReport& rep, const std::string& title) {

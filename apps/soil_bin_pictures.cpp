@@ -1,4 +1,5 @@
 #include "apps/soil_bin_pictures.hpp"
+#include "apps/xvfb_reexec.hpp"
 
 #include <unistd.h>
 
@@ -20,24 +21,6 @@ bool soil_bin_display_available(std::string* why) { return viz::display_availabl
 
 namespace {
 
-bool in_path(const std::string& prog) {
-  const char* path = std::getenv("PATH");
-  if (!path) return false;
-  std::stringstream ss(path);
-  std::string d;
-  while (std::getline(ss, d, ':'))
-    if (!d.empty() && ::access((fs::path(d) / prog).c_str(), X_OK) == 0) return true;
-  return false;
-}
-
-std::vector<std::string> own_command_line() {
-  std::ifstream f("/proc/self/cmdline", std::ios::binary);
-  std::vector<std::string> args;
-  std::string a;
-  while (std::getline(f, a, '\0')) args.push_back(a);
-  return args;
-}
-
 std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
@@ -49,24 +32,10 @@ std::string fmt(const char* f, double v) {
 void soil_bin_reexec_under_xvfb_if_needed() {
   std::string why;
   if (viz::display_available(&why)) return;
-  if (std::getenv("TRENCH_UNDER_XVFB") != nullptr || !in_path("xvfb-run")) return;
-  std::vector<std::string> cmd = own_command_line();
-  if (cmd.empty()) return;
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) cmd[0] = self.string();
-  std::fprintf(stderr, "soil-bin: no X display (%s): re-running under xvfb-run -a for the offscreen pictures\n",
-               why.c_str());
-  std::fflush(stderr);
-  ::setenv("TRENCH_UNDER_XVFB", "1", 1);
-  std::vector<std::string> args{"xvfb-run", "-a", "-s", "-screen 0 1920x1080x24"};
-  args.insert(args.end(), cmd.begin(), cmd.end());
-  std::vector<char*> argv;
-  for (auto& s : args) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  ::execvp("xvfb-run", argv.data());
-  // exec failed: carry on without pictures (the build itself needs no display)
-  std::fprintf(stderr, "soil-bin: cannot execute xvfb-run (%s); the PNGs will be skipped\n", std::strerror(errno));
+  std::string why_not;
+  reexec_under_xvfb("soil-bin", why, why_not);   // returns only when it could not re-run
+  // carry on without pictures (the build itself needs no display)
+  std::fprintf(stderr, "soil-bin: no X display (%s; %s): the PNGs will be skipped\n", why.c_str(), why_not.c_str());
 }
 
 SoilBinPictures draw_soil_bin_pictures(const fs::path& dir, const dem::SoilBinSpec& spec, const dem::Simulation& sim,

@@ -1,0 +1,16 @@
+#pragma once
+// The commands that draw offscreen pictures need an X server. Without one, they re-run
+// themselves, once, under `xvfb-run -a` (Xvfb + Mesa's software renderer); the variable
+// TRENCH_UNDER_XVFB marks the child so that it never loops.
+#include <string>
+
+namespace trench::apps {
+
+bool program_on_path(const std::string& prog);
+
+// Replaces this process by the same command line under xvfb-run. Returns only when that is not
+// possible (already the child, xvfb-run not installed, no command line, exec failed), with the
+// reason in why_not. `label` prefixes the message printed before the re-run.
+void reexec_under_xvfb(const char* label, const std::string& why_no_display, std::string& why_not);
+
+}  // namespace trench::apps
