@@ -16,3 +16,7 @@ foreach(src bonds.cpp soil_bin.cpp)
 endforeach()
 target_include_directories(trench_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+# The contact kernels call sqrt on every contact; without errno the compiler emits the bare
+# instruction (no error branch), which the benchmark measured as worth a few per cent. Nothing in
+# the project reads errno after a math call.
+target_compile_options(trench_dem PRIVATE -fno-math-errno)

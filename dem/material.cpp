@@ -134,8 +134,7 @@ void MaterialTable::resolve(int a, int b) {
   if (L.jkr) {
     const double pi = std::numbers::pi;
     L.jkr_c = 2.0 * std::sqrt(pi * L.gamma / L.E_star);
-    L.jkr_cbrt_c = std::cbrt(L.jkr_c);
-    L.jkr_dc = std::cbrt(27.0 * pi * pi * L.gamma * L.gamma / (16.0 * L.E_star * L.E_star));
+    L.jkr_dc3 = 27.0 * pi * pi * L.gamma * L.gamma / (16.0 * L.E_star * L.E_star);
     L.jkr_f = 4.0 * std::sqrt(pi * L.gamma * L.E_star);
   }
   L.bond = p.bond;

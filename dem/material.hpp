@@ -61,10 +61,9 @@ struct ContactLaw {
   double eta_r = 0.3;
   double gamma = 0;       // surface energy; > 0 switches the JKR cohesion term on
   bool jkr = false;
-  // JKR constants of the pair, so that a contact needs one cube root of R* (cohesion_jkr.hpp):
+  // JKR constants of the pair (cohesion_jkr.hpp: the contact radius in closed form from jkr_c):
   double jkr_c = 0;          // c = 2 sqrt(pi gamma / E*), m^0.5
-  double jkr_cbrt_c = 0;     // c^(1/3)
-  double jkr_dc = 0;         // (27 pi^2 gamma^2 / (16 E*^2))^(1/3): delta_c = jkr_dc R*^(1/3)
+  double jkr_dc3 = 0;        // 27 pi^2 gamma^2 / (16 E*^2): delta_c^3 = jkr_dc3 R* (tested without a cube root)
   double jkr_f = 0;          // 4 sqrt(pi gamma E*): adhesive force coefficient
   BondParams bond;
 };

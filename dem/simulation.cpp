@@ -444,7 +444,7 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
       }
       ContactGeometry g;
       const double dist = std::sqrt(d2);
-      g.n = d / dist;
+      g.n = d * (1.0 / dist);
       g.delta = rsum - dist;
       const double rj = rad[j], mj = mass[j];
       g.R = ri * rj / rsum;
@@ -458,7 +458,8 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
       if (L.rolling != RollingModel::None) {
         Vec3 wr = wi - w[j];
         g.w_roll = wr - wr.dot(g.n) * g.n;
-        g.I_roll = 1.0 / (1.0 / (inert[i] + mi * g.li * g.li) + 1.0 / (inert[j] + mj * g.lj * g.lj));
+        const double Ii = inert[i] + mi * g.li * g.li, Ij = inert[j] + mj * g.lj * g.lj;
+        g.I_roll = Ii * Ij / (Ii + Ij);    // 1 / (1/Ii + 1/Ij) with one division
       } else {
         g.w_roll.setZero();
         g.I_roll = 0;

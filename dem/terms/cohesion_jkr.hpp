@@ -7,9 +7,12 @@
 //   F     = 4 E* a^3 / (3 R*) - 4 sqrt(pi gamma E*) a^(3/2)                           [N]
 //   pull-off force f_c = 3 pi gamma R*,   separation at delta_c = -(27 pi^2 R* gamma^2 / (16 E*^2))^(1/3)
 // The contact forms at delta >= 0 on approach and holds, with hysteresis, while delta > -delta_c.
-// The contact radius is solved from the delta(a) relation by Newton's method on s = sqrt(a)
-// (f(s) = s^4/R - c s - delta, c = 2 sqrt(pi gamma / E*)), which is convex for s > 0, started
-// from a point where f >= 0 so that it converges monotonically to the stable branch; no table.
+// The contact radius comes from the delta(a) relation written for s = sqrt(a):
+//   f(s) = s^4 - (R c) s - R delta = 0,   c = 2 sqrt(pi gamma / E*),
+// a depressed quartic. The contact kernel solves it in closed form (Ferrari's method, derived in
+// contact_radius_closed below: one cube root, three square roots, no iteration, no table); the
+// reference solve (contact_radius) is Newton's method on the convex f, started where f >= 0 so
+// that it converges monotonically to the stable branch. The tests hold the two together.
 // Friction and rolling are limited by |F + 2 f_c| (Thornton & Yin 1991), which is >= 0 on the
 // stable branch.
 // Parameters: gamma [J/m^2] (pair), E* [Pa].  History: flags bit 0 (adhesive contact established).
@@ -18,6 +21,7 @@
 #include <numbers>
 
 #include "dem/contact_geometry.hpp"
+#include "dem/fast_math.hpp"
 #include "dem/material.hpp"
 
 namespace dem::terms {
@@ -52,37 +56,45 @@ struct CohesionJkr {
     return 4.0 * E_star * a * a * a / (3.0 * R) - 4.0 * std::sqrt(std::numbers::pi * gamma * E_star) * a * std::sqrt(a);
   }
 
-  // Newton solve on the stable branch with the pair's constants; cbrt_R = R^(1/3).
-  // Stops at a relative step of 1e-13 (the tests check the inverse to 1e-10).
-  static double contact_radius_fast(double delta, double R, double cbrt_R, const ContactLaw& L) {
-    const double c = L.jkr_c;
-    const double s_min = L.jkr_cbrt_c * cbrt_R * 0.6299605249474366;   // (cR/4)^(1/3)
-    double s = std::sqrt(std::sqrt(R * std::max(delta, 0.0))) + L.jkr_cbrt_c * cbrt_R;   // f(s) >= 0
-    const double invR = 1.0 / R;
-    for (int it = 0; it < 60; ++it) {
-      const double s3 = s * s * s;
-      const double f = s3 * s * invR - c * s - delta;
-      const double fp = 4.0 * s3 * invR - c;
-      if (fp <= 0) break;
-      const double ds = f / fp;
-      s -= ds;
-      if (s < s_min) { s = s_min; break; }
-      if (std::abs(ds) <= 1e-13 * s) break;
-    }
+  // Closed-form stable root of s^4 + p s + q = 0 with p = -R c < 0, q = -R delta (Ferrari):
+  //   (s^2 + m)^2 = 2 m s^2 - p s + m^2 - q is a perfect square in s when m solves the resolvent
+  //   cubic m^3 + P m + Q = 0,  P = -q = R delta,  Q = -p^2/8 = -(R c)^2/8.
+  //   Its discriminant D = (Q/2)^2 + (P/3)^3 is >= 0 on the whole stable branch (D = 0 exactly at
+  //   delta = -delta_c, the end of the branch), so Cardano gives the one real root
+  //   m = u + v,  u = cbrt(-Q/2 + sqrt(D)),  v = -P/(3u),
+  //   evaluated as m = -Q / (u^2 - u v + v^2) (u^3 + v^3 = -Q), which has no cancellation for
+  //   large delta where u and -v nearly cancel. With k = sqrt(2m) the quartic factors into
+  //   (s^2 - k s + m + p/(2k)) (s^2 + k s + m - p/(2k)); the larger root of the first factor is the
+  //   stable branch:  s = (k + sqrt(2 R c / k - 2 m)) / 2,  a = s^2.
+  // Accuracy: round-off of order 1e-15 relative, except within a hair of delta = -delta_c where the
+  // two roots of the first factor merge (the square root's argument tends to 0).
+  static double contact_radius_closed(double delta, double R, double c) {
+    const double Rc = R * c;
+    const double P = R * delta;
+    const double mQ = 0.125 * Rc * Rc;                    // -Q
+    const double inv_mQ = 8.0 / (Rc * Rc);
+    const double D = std::max(0.0, 0.25 * mQ * mQ + P * P * P * (1.0 / 27.0));
+    const double y = 0.5 * mQ + std::sqrt(D);
+    const double r = inv_cbrt_positive(y);               // 1/u
+    const double u = y * r * r;
+    const double v = -P * (1.0 / 3.0) * r;
+    const double W = u * u - u * v + v * v;              // m = mQ / W
+    const double m = mQ / W;
+    const double k = std::sqrt(2.0 * m);
+    // 2 R c / k = R c k / m = R c k W / mQ
+    const double s = 0.5 * (k + std::sqrt(std::max(0.0, Rc * k * W * inv_mQ - 2.0 * m)));
     return s * s;
   }
 
   // Returns true when the adhesive contact is active, filling the normal result.
   static bool normal(const ContactGeometry& g, const ContactLaw& L, unsigned char& flags, NormalResult& r) {
-    const double cbrt_R = std::cbrt(g.R);
-    const double dc = L.jkr_dc * cbrt_R;
     if (g.delta >= 0) flags |= kEstablished;
-    else if (!(flags & kEstablished) || g.delta <= -dc) {
+    else if (!(flags & kEstablished) || -(g.delta * g.delta * g.delta) >= L.jkr_dc3 * g.R) {   // delta <= -delta_c
       flags &= static_cast<unsigned char>(~kEstablished);
       r = NormalResult{};
       return false;
     }
-    r.a = contact_radius_fast(g.delta, g.R, cbrt_R, L);
+    r.a = contact_radius_closed(g.delta, g.R, L.jkr_c);
     r.f_elastic = 4.0 * L.E_star * r.a * r.a * r.a / (3.0 * g.R) - L.jkr_f * r.a * std::sqrt(r.a);
     r.S_n = 2.0 * L.E_star * r.a;
     r.friction_load = std::max(0.0, r.f_elastic + 2.0 * pull_off_force(g.R, L.gamma));

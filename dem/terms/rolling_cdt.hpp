@@ -23,8 +23,8 @@ struct RollingCdt {
     if (w <= 0) return;
     double mag = L.mu_r * nr.friction_load;        // per unit lever arm, N
     const double lmax = g.li > g.lj ? g.li : g.lj;
-    const double cap = g.I_roll * w / (g.dt * lmax);
-    if (mag > cap) mag = cap;
+    // cap = I_roll w / (dt lmax), compared without a division (divided only when it binds)
+    if (mag * g.dt * lmax > g.I_roll * w) mag = g.I_roll * w / (g.dt * lmax);
     const Vec3 m = (-mag / w) * g.w_roll;
     out.torque_i += g.li * m;
     out.torque_j -= g.lj * m;

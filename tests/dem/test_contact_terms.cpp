@@ -2,8 +2,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "dem/contact_law.hpp"
+#include "dem/fast_math.hpp"
 #include "fixtures.hpp"
 
 using namespace dem;
@@ -64,7 +66,8 @@ TEST_CASE("JKR V2: pull-off force, critical overlap and the contact-radius solve
       }
       REQUIRE_THAT(-F(0.5 * (lo + hi)), WithinRel(J::pull_off_force(R, gamma), 1e-6));
       REQUIRE_THAT(J::pull_off_force(R, gamma), WithinRel(3 * pi * gamma * R, 1e-15));
-      // the kernel's solve with the pair's precomputed constants agrees with the reference
+      // the kernel's closed-form solve with the pair's precomputed constants agrees with the
+      // Newton reference along the whole stable branch, into the Hertz limit
       InteractionParams ip = fixtures::frictionless();
       ip.surface_energy = gamma;
       MaterialTable t;
@@ -72,8 +75,13 @@ TEST_CASE("JKR V2: pull-off force, critical overlap and the contact-radius solve
       int m = t.add_material(Material{"m", 2500, Ey, 0, nu});
       t.set_interaction(m, m, ip);
       REQUIRE_THAT(t.law(m, m).E_star, WithinRel(E, 1e-12));
-      for (double d : {-0.9 * dc, -0.3 * dc, 0.0, 2 * dc, 50 * dc})
-        REQUIRE_THAT(J::contact_radius_fast(d, R, std::cbrt(R), t.law(m, m)), WithinRel(J::contact_radius(d, R, gamma, E), 1e-10));
+      for (double d : {-0.99 * dc, -0.9 * dc, -0.3 * dc, 0.0, 1e-3 * dc, 2 * dc, 50 * dc, 1e4 * dc})
+        REQUIRE_THAT(J::contact_radius_closed(d, R, t.law(m, m).jkr_c), WithinRel(J::contact_radius(d, R, gamma, E), 1e-10));
+      // and it inverts delta(a) directly
+      for (double a : {1.01 * ac, 2 * ac, 100 * ac}) {
+        const double d = a * a / R - std::sqrt(2 * pi * w * a / E);
+        REQUIRE_THAT(J::contact_radius_closed(d, R, t.law(m, m).jkr_c), WithinRel(a, 1e-11));
+      }
       // at delta_c the force is 5/9 of the pull-off force (displacement-controlled separation)
       REQUIRE_THAT(-F(-dc * (1 - 1e-9)), WithinRel(5.0 / 9.0 * J::pull_off_force(R, gamma), 1e-3));
     }
@@ -183,4 +191,17 @@ TEST_CASE("Damping rules: EDEM's beta formula and the exact-restitution beta", "
   // EDEM's formula gives a larger restitution than asked for with a Hertz spring
   REQUIRE(terms::DampingTsuji::impact_restitution(damping_beta(0.1, DampingRule::Edem)) > 0.2);
   REQUIRE(damping_beta(1.0, DampingRule::Exact) == 0.0);
+}
+
+TEST_CASE("inv_cbrt_positive agrees with 1/std::cbrt to 2e-15 over 35 decades", "[dem][terms][jkr]") {
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> dec(-30.0, 5.0);
+  double worst = 0;
+  for (int k = 0; k < 2000000; ++k) {
+    const double x = std::pow(10.0, dec(gen));
+    const double ref = 1.0 / std::cbrt(x);
+    worst = std::max(worst, std::abs(inv_cbrt_positive(x) - ref) / ref);
+  }
+  REQUIRE(worst < 2e-15);
+  REQUIRE(inv_cbrt_positive(0.125) == Approx(2.0).epsilon(1e-15));
 }
