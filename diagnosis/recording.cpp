@@ -1,0 +1,637 @@
+#include "diagnosis/recording.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+#include <system_error>
+#include <unistd.h>
+
+#include "calibration/csv.hpp"
+
+namespace diagnosis {
+
+namespace {
+
+namespace fs = std::filesystem;
+using calibration::CsvError;
+using calibration::CsvTable;
+
+// Shortest text that reads back to the same double (std::to_chars, C++17 round-trip guarantee).
+std::string num(double v) {
+  char buf[64];
+  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  if (ec != std::errc()) return "?";
+  return std::string(buf, p);
+}
+
+[[noreturn]] void fail(const std::string& what) { throw RecordingError(what); }
+
+// ---------------------------------------------------------------------------------------------
+// Checks shared by load_recording (locations are file:line) and validate_recording (locations
+// are field names). Each takes locator functions that return the message prefix.
+using KeyLoc = std::function<std::string(const std::string& key)>;
+using RowLoc = std::function<std::string(std::size_t row, const std::string& column)>;
+
+void check_conditions(const Conditions& c, const KeyLoc& at) {
+  if (c.name.empty()) fail(at("name") + ": expected a non-empty name");
+  if (!std::isfinite(c.depth) || !(c.depth > 0 && c.depth <= limits::kMaxDepth))
+    fail(at("depth_m") + ": expected a tool depth in (0, " + num(limits::kMaxDepth) +
+         "] m (got " + num(c.depth) + "; a depth in mm?)");
+  if (!std::isfinite(c.nominal_speed) ||
+      !(c.nominal_speed > 0 && c.nominal_speed <= limits::kMaxSpeed))
+    fail(at("nominal_speed_mps") + ": expected a speed in (0, " + num(limits::kMaxSpeed) +
+         "] m/s (got " + num(c.nominal_speed) + "; km/h instead of m/s?)");
+  if (!std::isfinite(c.bin_length) ||
+      !(c.bin_length > 0 && c.bin_length <= limits::kMaxBinLength))
+    fail(at("bin_length_m") + ": expected a length in (0, " + num(limits::kMaxBinLength) +
+         "] m (got " + num(c.bin_length) + ")");
+  if (!std::isfinite(c.zone_x0) || !std::isfinite(c.zone_x1) || !(c.zone_x0 >= 0) ||
+      !(c.zone_x0 < c.zone_x1) || !(c.zone_x1 <= c.bin_length))
+    fail(at("data_zone_m") + ": expected [x0, x1] with 0 <= x0 < x1 <= bin_length_m = " +
+         num(c.bin_length) + " m (got [" + num(c.zone_x0) + ", " + num(c.zone_x1) + "])");
+  if (c.stations.empty()) fail(at("stations_m") + ": expected at least one station");
+  for (std::size_t i = 0; i < c.stations.size(); ++i) {
+    const double s = c.stations[i];
+    if (!std::isfinite(s) || s < 0 || s > c.bin_length)
+      fail(at("stations_m") + ": station " + std::to_string(i + 1) + " = " + num(s) +
+           " m lies outside the bin [0, " + num(c.bin_length) + "] m");
+    if (i > 0 && !(s > c.stations[i - 1] + limits::kStationTolerance))
+      fail(at("stations_m") + ": stations must be strictly increasing (station " +
+           std::to_string(i + 1) + " = " + num(s) + " m after " + num(c.stations[i - 1]) + " m)");
+  }
+  if (c.noise_force && (!std::isfinite(*c.noise_force) || !(*c.noise_force > 0) ||
+                        *c.noise_force > limits::kMaxForce))
+    fail(at("force_N") + ": expected a noise sd in (0, " + num(limits::kMaxForce) + "] N (got " +
+         num(*c.noise_force) + ")");
+  if (c.noise_profile && (!std::isfinite(*c.noise_profile) || !(*c.noise_profile > 0) ||
+                          *c.noise_profile > limits::kMaxAbsProfileZ))
+    fail(at("profile_m") + ": expected a noise sd in (0, " + num(limits::kMaxAbsProfileZ) +
+         "] m (got " + num(*c.noise_profile) + "; mm instead of m?)");
+}
+
+// Values already known to be finite (CSV conversion refuses the rest); in memory they are checked.
+void check_force(const ForceSeries& f, const Conditions& c, const RowLoc& at,
+                 const std::string& zone_ref, const std::string& file) {
+  const std::size_t n = f.x.size();
+  if (f.t.size() != n || f.fx.size() != n || f.fz.size() != n || (f.speed && f.speed->size() != n))
+    fail(file + ": columns of different lengths");
+  if (n == 0) fail(file + ": no force samples");
+  const double lo = -limits::kTravelMargin * c.bin_length;
+  const double hi = (1 + limits::kTravelMargin) * c.bin_length;
+  std::size_t in_zone = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto finite = [&](double v, const char* col) {
+      if (!std::isfinite(v)) fail(at(i, col) + ": '" + num(v) + "' is not a finite number");
+    };
+    finite(f.x[i], "x_m");
+    finite(f.t[i], "t_s");
+    finite(f.fx[i], "fx_N");
+    finite(f.fz[i], "fz_N");
+    if (f.x[i] < lo || f.x[i] > hi)
+      fail(at(i, "x_m") + ": travel x = " + num(f.x[i]) + " m lies outside [" + num(lo) + ", " +
+           num(hi) + "] m (bin length " + num(c.bin_length) + " m; x in mm?)");
+    if (i > 0 && f.x[i] < f.x[i - 1])
+      fail(at(i, "x_m") + ": travel x = " + num(f.x[i]) + " m is less than the previous row's " +
+           num(f.x[i - 1]) + " m (travel must be non-decreasing)");
+    if (i > 0 && !(f.t[i] > f.t[i - 1]))
+      fail(at(i, "t_s") + ": time t = " + num(f.t[i]) + " s is not greater than the previous row's " +
+           num(f.t[i - 1]) + " s (time must strictly increase)");
+    if (std::abs(f.fx[i]) > limits::kMaxForce)
+      fail(at(i, "fx_N") + ": |force| = " + num(std::abs(f.fx[i])) + " N exceeds " +
+           num(limits::kMaxForce) + " N (force in mN?)");
+    if (std::abs(f.fz[i]) > limits::kMaxForce)
+      fail(at(i, "fz_N") + ": |force| = " + num(std::abs(f.fz[i])) + " N exceeds " +
+           num(limits::kMaxForce) + " N (force in mN?)");
+    if (f.speed) {
+      const double v = (*f.speed)[i];
+      finite(v, "speed_mps");
+      if (v < 0 || v > limits::kMaxSpeed)
+        fail(at(i, "speed_mps") + ": speed " + num(v) + " m/s outside [0, " +
+             num(limits::kMaxSpeed) + "] m/s (km/h instead of m/s?)");
+    }
+    if (f.x[i] >= c.zone_x0 && f.x[i] <= c.zone_x1) ++in_zone;
+  }
+  if (in_zone < limits::kMinZoneSamples)
+    fail(file + ": " + std::to_string(in_zone) + " force samples have x in the data zone [" +
+         num(c.zone_x0) + ", " + num(c.zone_x1) + "] m (" + zone_ref + "); expected at least " +
+         std::to_string(limits::kMinZoneSamples));
+}
+
+// One profile point: bounds on z and |y|.
+void check_point(double y, double z, const RowLoc& at, std::size_t row) {
+  if (!std::isfinite(y)) fail(at(row, "y_m") + ": '" + num(y) + "' is not a finite number");
+  if (!std::isfinite(z)) fail(at(row, "z_m") + ": '" + num(z) + "' is not a finite number");
+  if (std::abs(y) > limits::kMaxAbsProfileY)
+    fail(at(row, "y_m") + ": |y| = " + num(std::abs(y)) + " m exceeds " +
+         num(limits::kMaxAbsProfileY) + " m (y in mm?)");
+  if (std::abs(z) > limits::kMaxAbsProfileZ)
+    fail(at(row, "z_m") + ": z = " + num(z) + " m outside [-" + num(limits::kMaxAbsProfileZ) +
+         ", " + num(limits::kMaxAbsProfileZ) + "] m (z in mm?)");
+}
+
+// A station's sorted points: count, strictly increasing y, span.
+void check_station_points(const std::vector<double>& y, double station, const RowLoc& at,
+                          const std::function<std::size_t(std::size_t)>& row_of,
+                          const std::string& file) {
+  if (y.size() < limits::kMinProfilePoints)
+    fail(file + ": station x = " + num(station) + " m has " + std::to_string(y.size()) +
+         " profile points; expected at least " + std::to_string(limits::kMinProfilePoints));
+  for (std::size_t j = 1; j < y.size(); ++j)
+    if (!(y[j] > y[j - 1]))
+      fail(at(row_of(j), "y_m") + ": y = " + num(y[j]) + " m repeats (or precedes) another point of station x = " +
+           num(station) + " m (y must be unique per station)");
+  const double span = y.back() - y.front();
+  if (span > limits::kMaxProfileYSpan)
+    fail(at(row_of(y.size() - 1), "y_m") + ": the profile of station x = " + num(station) +
+         " m spans " + num(span) + " m across the track; expected at most " +
+         num(limits::kMaxProfileYSpan) + " m (y in mm?)");
+}
+
+void check_lab_row(const LabRow& r, const RowLoc& at, std::size_t row) {
+  auto text_ok = [](const std::string& s) {
+    return !s.empty() && s.find('\n') == std::string::npos && s.find('\r') == std::string::npos;
+  };
+  if (!text_ok(r.layer)) fail(at(row, "layer") + ": expected a non-empty one-line text");
+  if (!text_ok(r.test)) fail(at(row, "test") + ": expected a non-empty one-line text");
+  if (r.normal_stress && (!std::isfinite(*r.normal_stress) || *r.normal_stress < 0 ||
+                          *r.normal_stress > limits::kMaxNormalStress))
+    fail(at(row, "normal_stress_kPa") + ": normal stress " + num(*r.normal_stress) +
+         " kPa outside [0, " + num(limits::kMaxNormalStress) + "] kPa (Pa instead of kPa?)");
+  if (!std::isfinite(r.value)) fail(at(row, "value") + ": '" + num(r.value) + "' is not a finite number");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Strict TOML: each table's keys are consumed by name; finish() refuses the rest.
+std::string src(const std::string& file, const toml::source_region& r) {
+  return file + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column);
+}
+
+class Keys {
+ public:
+  Keys(const toml::table& t, std::string file, std::string table)
+      : t_(t), file_(std::move(file)), table_(std::move(table)) {}
+
+  std::string at(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    return src(file_, n ? n->source() : t_.source()) + ": [" + table_ + "] key '" + key + "'";
+  }
+  [[noreturn]] void bad(const std::string& key, const std::string& expected) const {
+    std::string msg = at(key) + ": expected " + expected;
+    if (const toml::node* n = t_.get(key)) {
+      std::ostringstream v;
+      n->visit([&v](const auto& x) { v << x; });
+      msg += " (got " + v.str() + ")";
+    } else {
+      msg += " (missing)";
+    }
+    fail(msg);
+  }
+  bool has(const std::string& key) const { return t_.contains(key); }
+  const toml::node* get(const std::string& key) {
+    used_.insert(key);
+    return t_.get(key);
+  }
+  double number(const std::string& key) {
+    const toml::node* n = get(key);
+    if (!n) bad(key, "a number");
+    auto d = n->value<double>();
+    if (!d || !(n->is_floating_point() || n->is_integer())) bad(key, "a number");
+    if (!std::isfinite(*d)) bad(key, "a finite number");
+    return *d;
+  }
+  std::optional<double> opt_number(const std::string& key) {
+    if (!has(key)) return std::nullopt;
+    return number(key);
+  }
+  std::string string(const std::string& key, bool required) {
+    const toml::node* n = get(key);
+    if (!n) {
+      if (required) bad(key, "a string");
+      return {};
+    }
+    auto s = n->value_exact<std::string>();
+    if (!s) bad(key, "a string");
+    return *s;
+  }
+  std::vector<double> numbers(const std::string& key, const std::string& expected) {
+    const toml::node* n = get(key);
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a) bad(key, expected);
+    std::vector<double> out;
+    for (const auto& e : *a) {
+      auto d = e.value<double>();
+      if (!d || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*d)) bad(key, expected);
+      out.push_back(*d);
+    }
+    return out;
+  }
+  void finish() const {
+    for (const auto& [k, v] : t_) {
+      std::string key(k.str());
+      if (!used_.count(key))
+        fail(src(file_, k.source().begin.line ? k.source() : v.source()) + ": [" + table_ +
+             "] unknown key '" + key + "'");
+    }
+  }
+
+ private:
+  const toml::table& t_;
+  std::string file_, table_;
+  std::set<std::string> used_;
+};
+
+struct ConditionsFile {
+  Conditions c;
+  std::map<std::string, std::string> where;   // key -> "file:line:col: [table] key 'k'"
+};
+
+ConditionsFile read_conditions(const fs::path& path) {
+  const std::string file = path.string();
+  if (!fs::is_regular_file(path)) fail(file + ": missing (a recording folder needs recording.toml)");
+  toml::table root;
+  try {
+    root = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    fail(src(file, e.source()) + ": TOML syntax error: " + std::string(e.description()));
+  } catch (const std::exception& e) {
+    fail(file + ": cannot read: " + e.what());
+  }
+  ConditionsFile out;
+  Conditions& c = out.c;
+  auto table = [&](const char* name, bool required) -> const toml::table* {
+    const toml::node* n = root.get(name);
+    if (!n) {
+      if (required) fail(file + ": missing table [" + std::string(name) + "]");
+      return nullptr;
+    }
+    const toml::table* t = n->as_table();
+    if (!t) fail(src(file, n->source()) + ": '" + name + "' must be a table [" + name + "]");
+    return t;
+  };
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (key != "recording" && key != "conditions" && key != "noise")
+      fail(src(file, k.source().begin.line ? k.source() : v.source()) + ": unknown key or table '" + key +
+           "' (expected [recording], [conditions], [noise])");
+  }
+  {
+    Keys r(*table("recording", true), file, "recording");
+    c.name = r.string("name", true);
+    c.source = r.string("source", false);
+    out.where["name"] = r.at("name");
+    r.finish();
+  }
+  {
+    Keys k(*table("conditions", true), file, "conditions");
+    c.depth = k.number("depth_m");
+    c.nominal_speed = k.number("nominal_speed_mps");
+    c.bin_length = k.number("bin_length_m");
+    const auto zone = k.numbers("data_zone_m", "an array of two numbers [x0, x1] in m");
+    if (zone.size() != 2) k.bad("data_zone_m", "an array of two numbers [x0, x1] in m");
+    c.zone_x0 = zone[0];
+    c.zone_x1 = zone[1];
+    c.stations = k.numbers("stations_m", "an array of station positions along travel, m");
+    for (const char* key : {"depth_m", "nominal_speed_mps", "bin_length_m", "data_zone_m", "stations_m"})
+      out.where[key] = k.at(key);
+    k.finish();
+  }
+  if (const toml::table* t = table("noise", false)) {
+    Keys k(*t, file, "noise");
+    c.noise_force = k.opt_number("force_N");
+    c.noise_profile = k.opt_number("profile_m");
+    out.where["force_N"] = k.at("force_N");
+    out.where["profile_m"] = k.at("profile_m");
+    k.finish();
+  }
+  check_conditions(c, [&](const std::string& key) { return out.where[key]; });
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// CSV files: required and optional columns by name, any order, nothing else.
+struct Columns {
+  std::map<std::string, std::size_t> idx;
+  bool has(const std::string& n) const { return idx.count(n) != 0; }
+  std::size_t operator[](const std::string& n) const { return idx.at(n); }
+};
+
+Columns columns(const CsvTable& t, const std::vector<std::string>& required,
+                const std::vector<std::string>& optional) {
+  Columns c;
+  auto list = [&] {
+    std::string s;
+    for (const auto& r : required) s += (s.empty() ? "" : ",") + r;
+    for (const auto& o : optional) s += ",[" + o + "]";
+    return s;
+  };
+  for (std::size_t i = 0; i < t.cols(); ++i) {
+    const std::string& h = t.header()[i];
+    const bool known = std::find(required.begin(), required.end(), h) != required.end() ||
+                       std::find(optional.begin(), optional.end(), h) != optional.end();
+    if (!known)
+      fail(t.source() + ": header row: column " +
+           std::to_string(i + 1) + " '" + h + "' is not a known column (expected " + list() + ")");
+    c.idx[h] = i;
+  }
+  for (const auto& r : required)
+    if (!c.has(r))
+      fail(t.source() + ": header row: the required column '" +
+           r + "' is missing (expected " + list() + ")");
+  return c;
+}
+
+CsvTable read_table(const fs::path& p) {
+  try {
+    return calibration::read_csv(p);
+  } catch (const CsvError& e) {
+    fail(e.what());
+  }
+}
+
+double cell(const CsvTable& t, std::size_t row, std::size_t col) {
+  try {
+    return t.number(row, col);
+  } catch (const CsvError& e) {
+    fail(std::string(e.what()) + " (data row " + std::to_string(row + 1) + ")");
+  }
+}
+
+RowLoc csv_loc(const CsvTable& t) {
+  return [&t](std::size_t row, const std::string& col) {
+    return t.source() + ":" + std::to_string(t.line_of_row(row)) + ": row " +
+           std::to_string(row + 1) + ", column '" + col + "'";
+  };
+}
+
+ForceSeries read_force(const fs::path& path, const Conditions& c, const std::string& zone_ref) {
+  if (!fs::is_regular_file(path)) fail(path.string() + ": missing (a recording folder needs force.csv)");
+  const CsvTable t = read_table(path);
+  const Columns col = columns(t, {"x_m", "t_s", "fx_N", "fz_N"}, {"speed_mps"});
+  ForceSeries f;
+  const std::size_t n = t.rows();
+  f.x.resize(n);
+  f.t.resize(n);
+  f.fx.resize(n);
+  f.fz.resize(n);
+  if (col.has("speed_mps")) f.speed.emplace(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    f.x[r] = cell(t, r, col["x_m"]);
+    f.t[r] = cell(t, r, col["t_s"]);
+    f.fx[r] = cell(t, r, col["fx_N"]);
+    f.fz[r] = cell(t, r, col["fz_N"]);
+    if (f.speed) (*f.speed)[r] = cell(t, r, col["speed_mps"]);
+  }
+  check_force(f, c, csv_loc(t), zone_ref, t.source());
+  return f;
+}
+
+std::vector<StationProfile> read_profiles(const fs::path& path, const Conditions& c,
+                                          const std::string& stations_ref) {
+  if (!fs::is_regular_file(path))
+    fail(path.string() + ": missing (a recording folder needs profiles.csv)");
+  const CsvTable t = read_table(path);
+  const Columns col = columns(t, {"station_x_m", "y_m", "z_m"}, {});
+  const RowLoc at = csv_loc(t);
+  struct Pt {
+    double y, z;
+    std::size_t row;
+  };
+  std::vector<std::vector<Pt>> pts(c.stations.size());
+  std::string listed;
+  for (double s : c.stations) listed += (listed.empty() ? "" : ", ") + num(s);
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const double sx = cell(t, r, col["station_x_m"]);
+    const double y = cell(t, r, col["y_m"]);
+    const double z = cell(t, r, col["z_m"]);
+    if (sx < 0 || sx > c.bin_length)
+      fail(at(r, "station_x_m") + ": station x = " + num(sx) + " m lies outside the bin [0, " +
+           num(c.bin_length) + "] m (x in mm?)");
+    std::size_t s = 0;
+    while (s < c.stations.size() && std::abs(c.stations[s] - sx) > limits::kStationTolerance) ++s;
+    if (s == c.stations.size())
+      fail(at(r, "station_x_m") + ": station x = " + num(sx) +
+           " m is not listed in stations_m of recording.toml (" + listed + ")");
+    check_point(y, z, at, r);
+    pts[s].push_back({y, z, r});
+  }
+  std::vector<StationProfile> out(c.stations.size());
+  for (std::size_t s = 0; s < c.stations.size(); ++s) {
+    if (pts[s].empty())
+      fail(stations_ref + ": station x = " + num(c.stations[s]) + " m has no rows in " + t.source());
+    std::stable_sort(pts[s].begin(), pts[s].end(), [](const Pt& a, const Pt& b) { return a.y < b.y; });
+    StationProfile& p = out[s];
+    p.station_x = c.stations[s];
+    for (const Pt& q : pts[s]) {
+      p.y.push_back(q.y);
+      p.z.push_back(q.z);
+    }
+    // the later row in the file names a duplicate
+    auto row_of = [&](std::size_t j) {
+      if (j > 0 && pts[s][j].y == pts[s][j - 1].y) return std::max(pts[s][j].row, pts[s][j - 1].row);
+      return pts[s][j].row;
+    };
+    check_station_points(p.y, p.station_x, at, row_of, t.source());
+  }
+  return out;
+}
+
+std::vector<LabRow> read_lab(const fs::path& path) {
+  const CsvTable t = read_table(path);
+  const Columns col = columns(t, {"layer", "test", "normal_stress_kPa", "value"}, {});
+  const RowLoc at = csv_loc(t);
+  std::vector<LabRow> out(t.rows());
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    LabRow& l = out[r];
+    l.layer = t.text(r, col["layer"]);
+    l.test = t.text(r, col["test"]);
+    if (!t.text(r, col["normal_stress_kPa"]).empty())
+      l.normal_stress = cell(t, r, col["normal_stress_kPa"]);
+    l.value = cell(t, r, col["value"]);
+    check_lab_row(l, at, r);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+std::string toml_num(double v) {
+  std::string s = num(v);
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";   // a TOML float, not an integer
+  return s;
+}
+
+std::string toml_str(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char ch : s) {
+    switch (ch) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\r': o += "\\r"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (ch < 0x20 || ch == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", ch);
+          o += buf;
+        } else {
+          o += static_cast<char>(ch);
+        }
+    }
+  }
+  return o + "\"";
+}
+
+std::string csv_text(const std::string& s) {
+  std::string o = "\"";
+  for (char ch : s) o += (ch == '"') ? std::string("\"\"") : std::string(1, ch);
+  return o + "\"";
+}
+
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  if (!out) fail(p.string() + ": cannot open for writing");
+  out << text;
+  out.close();
+  if (!out) fail(p.string() + ": write error");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+Recording load_recording(const fs::path& dir) {
+  if (!fs::is_directory(dir)) fail(dir.string() + ": not a recording folder (no such directory)");
+  Recording rec;
+  const ConditionsFile cf = read_conditions(dir / "recording.toml");
+  rec.conditions = cf.c;
+  rec.force = read_force(dir / "force.csv", rec.conditions, cf.where.at("data_zone_m"));
+  rec.profiles = read_profiles(dir / "profiles.csv", rec.conditions, cf.where.at("stations_m"));
+  if (fs::exists(dir / "lab.csv")) rec.lab = read_lab(dir / "lab.csv");
+  return rec;
+}
+
+void validate_recording(const Recording& rec) {
+  const Conditions& c = rec.conditions;
+  check_conditions(c, [](const std::string& key) { return "recording.conditions '" + key + "'"; });
+  check_force(rec.force, c,
+              [](std::size_t i, const std::string& col) {
+                return "recording.force[" + std::to_string(i) + "] '" + col + "'";
+              },
+              "conditions data_zone_m", "recording.force");
+  if (rec.profiles.size() != c.stations.size())
+    fail("recording.profiles: " + std::to_string(rec.profiles.size()) + " profiles for " +
+         std::to_string(c.stations.size()) + " stations (expected one per station)");
+  for (std::size_t s = 0; s < rec.profiles.size(); ++s) {
+    const StationProfile& p = rec.profiles[s];
+    const std::string name = "recording.profiles[" + std::to_string(s) + "]";
+    if (p.station_x != c.stations[s])
+      fail(name + " 'station_x_m': " + num(p.station_x) + " m, expected station " +
+           num(c.stations[s]) + " m (profiles in the order of conditions.stations)");
+    if (p.y.size() != p.z.size()) fail(name + ": y and z of different lengths");
+    RowLoc at = [&name](std::size_t j, const std::string& col) {
+      return name + " point " + std::to_string(j) + " '" + col + "'";
+    };
+    for (std::size_t j = 0; j < p.y.size(); ++j) check_point(p.y[j], p.z[j], at, j);
+    check_station_points(p.y, p.station_x, at, [](std::size_t j) { return j; }, name);
+  }
+  for (std::size_t r = 0; r < rec.lab.size(); ++r)
+    check_lab_row(rec.lab[r],
+                  [](std::size_t i, const std::string& col) {
+                    return "recording.lab[" + std::to_string(i) + "] '" + col + "'";
+                  },
+                  r);
+}
+
+void write_recording(const Recording& rec, const fs::path& dir_in) {
+  validate_recording(rec);
+  fs::path dir = dir_in.lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();
+  if (dir.empty()) fail(dir_in.string() + ": not a folder name");
+  const Conditions& c = rec.conditions;
+
+  std::ostringstream toml;
+  toml << "# trench-simulation recording (diagnosis/recording.hpp describes the folder)\n"
+       << "[recording]\nname = " << toml_str(c.name) << "\n";
+  if (!c.source.empty()) toml << "source = " << toml_str(c.source) << "\n";
+  toml << "\n[conditions]\ndepth_m = " << toml_num(c.depth)
+       << "\nnominal_speed_mps = " << toml_num(c.nominal_speed)
+       << "\nbin_length_m = " << toml_num(c.bin_length) << "\ndata_zone_m = [" << toml_num(c.zone_x0)
+       << ", " << toml_num(c.zone_x1) << "]\nstations_m = [";
+  for (std::size_t i = 0; i < c.stations.size(); ++i)
+    toml << (i ? ", " : "") << toml_num(c.stations[i]);
+  toml << "]\n";
+  if (c.noise_force || c.noise_profile) {
+    toml << "\n[noise]\n";
+    if (c.noise_force) toml << "force_N = " << toml_num(*c.noise_force) << "\n";
+    if (c.noise_profile) toml << "profile_m = " << toml_num(*c.noise_profile) << "\n";
+  }
+
+  std::string force = rec.force.speed ? "x_m,t_s,fx_N,fz_N,speed_mps\n" : "x_m,t_s,fx_N,fz_N\n";
+  for (std::size_t i = 0; i < rec.force.size(); ++i) {
+    for (double v : {rec.force.x[i], rec.force.t[i], rec.force.fx[i], rec.force.fz[i]}) {
+      force += num(v);
+      force += ',';
+    }
+    if (rec.force.speed)
+      force += num((*rec.force.speed)[i]);
+    else
+      force.pop_back();   // the last comma
+    force += '\n';
+  }
+  std::string prof = "station_x_m,y_m,z_m\n";
+  for (const StationProfile& p : rec.profiles)
+    for (std::size_t j = 0; j < p.y.size(); ++j)
+      prof += num(p.station_x) + "," + num(p.y[j]) + "," + num(p.z[j]) + "\n";
+  std::string lab = "layer,test,normal_stress_kPa,value\n";
+  for (const LabRow& l : rec.lab)
+    lab += csv_text(l.layer) + "," + csv_text(l.test) + "," +
+           (l.normal_stress ? num(*l.normal_stress) : std::string()) + "," + num(l.value) + "\n";
+
+  // Temporary sibling, then rename into place.
+  const std::string tag = std::to_string(::getpid()) + "-" +
+      std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+  const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
+  std::string base(1, '.');   // hidden siblings .NAME.tmp-TAG, .NAME.old-TAG
+  base.append(dir.filename().string());
+  const fs::path tmp = parent / (base + ".tmp-" + tag);
+  const fs::path old = parent / (base + ".old-" + tag);
+  std::error_code ec;
+  if (!fs::is_directory(parent)) fail(parent.string() + ": parent folder does not exist");
+  if (fs::exists(dir) && !fs::is_directory(dir)) fail(dir.string() + ": exists and is not a folder");
+  try {
+    fs::create_directory(tmp);
+    write_file(tmp / "recording.toml", toml.str());
+    write_file(tmp / "force.csv", force);
+    write_file(tmp / "profiles.csv", prof);
+    if (!rec.lab.empty()) write_file(tmp / "lab.csv", lab);
+    const bool existed = fs::exists(dir);
+    if (existed) fs::rename(dir, old);
+    fs::rename(tmp, dir);
+    if (existed) fs::remove_all(old, ec);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(tmp, ec);
+    fail(dir.string() + ": cannot write the recording: " + e.what());
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+int find_station(const Recording& rec, double station_x) {
+  for (std::size_t s = 0; s < rec.profiles.size(); ++s)
+    if (std::abs(rec.profiles[s].station_x - station_x) <= limits::kStationTolerance)
+      return static_cast<int>(s);
+  return -1;
+}
+
+}  // namespace diagnosis

@@ -1,0 +1,6 @@
+trench_add_test(test_diagnosis
+  SOURCES
+    test_recording.cpp
+    test_residuals.cpp
+  LIBS trench_diagnosis
+  LABELS diagnosis)
