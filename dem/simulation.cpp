@@ -370,8 +370,17 @@ void Simulation::compute_forces() {
       std::fill(fbuf_[tid].begin(), fbuf_[tid].end(), Vec3::Zero());
       std::fill(tbuf_[tid].begin(), tbuf_[tid].end(), Vec3::Zero());
       {
-        const std::size_t b = n * tid / nt, e = n * (tid + 1) / nt;   // static split by particle
-        contacts += pair_range(b, e, F, T);
+        // split by neighbour-list entries (equal pair counts per thread, not equal particles:
+        // particles near the free surface and the walls have shorter lists)
+        const std::uint32_t* off = nl_.offset.data();
+        const std::uint64_t total = off[n];
+        auto split = [&](int t) -> std::size_t {
+          if (t == 0) return 0;
+          if (t == nt) return n;
+          const std::uint64_t want = total * static_cast<std::uint64_t>(t) / static_cast<std::uint64_t>(nt);
+          return static_cast<std::size_t>(std::lower_bound(off, off + n, want) - off);
+        };
+        contacts += pair_range(split(tid), split(tid + 1), F, T);
       }
       if (tid == 0) t_pair = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       for (std::size_t wi = 0; wi < nw; ++wi) {
