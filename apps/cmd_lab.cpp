@@ -34,7 +34,8 @@ nlohmann::json soil_json(const lab::LabSoil& s, const std::string& layer) {
     if (p.bond.enabled)
       j["bond"] = {{"normal_stiffness_N_m3", p.bond.normal_stiffness}, {"shear_stiffness_N_m3", p.bond.shear_stiffness},
                    {"normal_strength_Pa", p.bond.normal_strength},     {"shear_strength_Pa", p.bond.shear_strength},
-                   {"disk_scale", p.bond.disk_scale},                  {"contact_radius_factor", p.bond.contact_radius_factor}};
+                   {"disk_scale", p.bond.disk_scale},                  {"contact_radius_factor", p.bond.contact_radius_factor},
+                   {"break_on_separation", p.bond.break_on_separation}};
     return j;
   };
   return {{"layer", layer},

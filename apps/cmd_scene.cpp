@@ -133,6 +133,7 @@ int run_scene(const std::string& case_path, const std::string& case_text, const 
   j["duration_s"] = sc.run.duration;
   j["bonds_formed"] = bonds ? bonds->formed() : 0;
   j["bonds_broken"] = bonds ? bonds->broken() : 0;
+  j["bonds_broken_by_separation"] = bonds ? bonds->broken_by_separation() : 0;
   j["bonds_active"] = bonds ? bonds->active() : 0;
   write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
   write_file_atomic(out.file("case.toml"), source);

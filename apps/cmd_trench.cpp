@@ -421,6 +421,7 @@ int run_trench(const TrenchOptions& o) {
   j["threads"] = sim.params.threads;
   j["tool_mass_kg"] = res.tool_mass;
   j["bonds"] = {{"formed", bonds ? bonds->formed() : 0}, {"broken", bonds ? bonds->broken() : 0},
+                {"broken_by_separation", bonds ? bonds->broken_by_separation() : 0},
                 {"active", bonds ? bonds->active() : 0}};
   j["params"] = params_json(c, mesh_label, lm.report);
   j["soil_bin"] = bin_json;

@@ -38,6 +38,7 @@ void read_pair(TableReader& r, const std::string& pre, dem::InteractionParams& p
   b.disk_scale = r.positive("bond_disk_scale", b.disk_scale);
   b.contact_radius_factor = r.positive("bond_contact_radius_factor", b.contact_radius_factor);
   if (b.contact_radius_factor < 1) r.fail("bond_contact_radius_factor", "a factor >= 1");
+  b.break_on_separation = r.boolean("bond_break_on_separation", b.break_on_separation);
   b.stiffness_spread = r.non_negative("bond_stiffness_spread", b.stiffness_spread);
   b.strength_spread = r.non_negative("bond_strength_spread", b.strength_spread);
   if (b.stiffness_spread >= 1) r.fail("bond_stiffness_spread", "a fraction in [0, 1)");

@@ -14,6 +14,7 @@
 //   restitution  static_friction  rolling_friction  rolling_model  rolling_damping  surface_energy
 //   damping_model ("exact" | "edem")  bond  bond_normal_stiffness  bond_shear_stiffness
 //   bond_normal_strength  bond_shear_strength  bond_disk_scale  bond_contact_radius_factor
+//   bond_break_on_separation
 //   bond_stiffness_spread  bond_strength_spread
 //   steel_restitution  steel_static_friction  steel_rolling_friction  steel_rolling_model
 //   steel_rolling_damping  steel_surface_energy  steel_damping_model      (soil-steel pair)

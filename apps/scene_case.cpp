@@ -88,6 +88,7 @@ void read_interactions(const toml::array* a, const std::string& file, dem::Mater
       b.shear_strength = r.positive("bond_shear_strength");
       b.disk_scale = r.positive("bond_disk_scale", 1.0);
       b.contact_radius_factor = r.positive("bond_contact_radius_factor", 1.0);
+      b.break_on_separation = r.boolean("bond_break_on_separation", true);
       b.stiffness_spread = r.non_negative("bond_stiffness_spread", 0.0);
       b.strength_spread = r.non_negative("bond_strength_spread", 0.0);
       if (b.stiffness_spread >= 1) r.fail("bond_stiffness_spread", "a fraction in [0, 1)");

@@ -49,7 +49,8 @@ nlohmann::json simulation_summary(const dem::Simulation& sim) {
         e["bond"] = {{"normal_stiffness", L.bond.normal_stiffness}, {"shear_stiffness", L.bond.shear_stiffness},
                      {"normal_strength", L.bond.normal_strength}, {"shear_strength", L.bond.shear_strength},
                      {"disk_scale", L.bond.disk_scale}, {"contact_radius_factor", L.bond.contact_radius_factor},
-                     {"stiffness_spread", L.bond.stiffness_spread}, {"strength_spread", L.bond.strength_spread}};
+                     {"stiffness_spread", L.bond.stiffness_spread}, {"strength_spread", L.bond.strength_spread},
+                     {"break_on_separation", L.bond.break_on_separation}};
       j["interactions"][m.name + "-" + M.material(b).name] = e;
     }
   }

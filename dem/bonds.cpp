@@ -17,7 +17,9 @@ namespace {
 double unit_draw(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 constexpr char kMagic[8] = {'T', 'R', 'B', 'O', 'N', 'D', 'S', '2'};
-constexpr std::uint32_t kVersion = 1;
+// Version 2 adds per bond max_distance and the separated flag; version 1 states (saved before the
+// separation rule) load with max_distance taken from the current interaction table.
+constexpr std::uint32_t kVersion = 2;
 
 struct Writer {
   std::string s;
@@ -127,6 +129,7 @@ std::size_t BondModel::form_bonds() {
     b.coeffs.St = bp.shear_stiffness * ks;
     b.coeffs.sigma_max = bp.normal_strength * ss;
     b.coeffs.tau_max = bp.shear_strength * ss;
+    b.coeffs.max_distance = bp.break_on_separation ? (p.radius[c.ia] + p.radius[c.ib]) * bp.contact_radius_factor : 0.0;
     const Vec3 d = p.x[c.ia] - p.x[c.ib];
     const double dist = d.norm();
     b.state.axis = dist > 0 ? Vec3(d / dist) : Vec3::UnitX();
@@ -134,6 +137,7 @@ std::size_t BondModel::form_bonds() {
   }
   formed_ = bonds_.size();
   broken_ = 0;
+  broken_sep_ = 0;
   broken_by_layer_.clear();
   broken_by_pair_.clear();
   recount();
@@ -210,6 +214,7 @@ void BondModel::on_rebuild(const std::vector<Index>& new_of_old) {
 void BondModel::count_break(const Bond& b) {
   ++broken_;
   --active_;
+  broken_sep_ += b.separated;
   const ParticleStore& p = sim_.particles;
   const bool has = p.layer.size() == p.size();
   const int la = has ? p.layer[b.ia] : -1, lb = has ? p.layer[b.ib] : -1;
@@ -256,6 +261,7 @@ void BondModel::add_forces() {
     g.w_rel = w[i] - w[j];
     g.spin = 0.5 * (w[i] + w[j]).dot(g.n);
     g.dt = dt;
+    g.dist = dist;
     terms::BondResult out;
     terms::BondV2::update(g, b.coeffs, b.state, out);
     b.sigma = out.sigma;
@@ -266,6 +272,7 @@ void BondModel::add_forces() {
     if (out.broken) {
       b.status = BondStatus::Broken;
       b.broken_time = now;
+      b.separated = out.separated;
       just[k] = 1;
       ++nbreak;
     }
@@ -361,6 +368,8 @@ std::string BondModel::serialize() const {
     w.put(b.tau);
     w.put(b.broken_time);
     w.put(static_cast<unsigned char>(b.status));
+    w.put(b.coeffs.max_distance);
+    w.put(static_cast<unsigned char>(b.separated));
   }
   w.put(static_cast<std::uint64_t>(broken_by_pair_.size()));
   for (const auto& [k, c] : broken_by_pair_) {
@@ -377,8 +386,8 @@ void BondModel::deserialize(const std::string& data) {
     r.fail("not a bond state (bad magic)");
   r.pos = sizeof kMagic;
   const auto version = r.get<std::uint32_t>();
-  if (version != kVersion)
-    r.fail("format version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
+  if (version != kVersion && version != 1)
+    r.fail("format version " + std::to_string(version) + ", expected 1 or " + std::to_string(kVersion));
   const auto seed = r.get<std::uint64_t>();
   const double ftime = r.num();
   const auto fflag = r.get<unsigned char>();
@@ -386,7 +395,7 @@ void BondModel::deserialize(const std::string& data) {
   const auto nformed = r.get<std::uint64_t>();
   const auto nbroken = r.get<std::uint64_t>();
   const auto nb = r.get<std::uint64_t>();
-  constexpr std::size_t per_bond = 2 * 8 + 5 * 8 + 15 * 8 + 3 * 8 + 1;
+  const std::size_t per_bond = 2 * 8 + 5 * 8 + 15 * 8 + 3 * 8 + 1 + (version >= 2 ? 9 : 0);
   if (nb > (data.size() - r.pos) / per_bond) r.fail("bond count " + std::to_string(nb) + " exceeds the data");
   if (nformed != nb) r.fail("formed count does not match the bond list");
   if (!fflag && nb) r.fail("bonds present but not formed");
@@ -416,6 +425,15 @@ void BondModel::deserialize(const std::string& data) {
     if (st > 2) r.fail("bad bond status");
     b.status = static_cast<BondStatus>(st);
     nbr += b.status == BondStatus::Broken;
+    if (version >= 2) {
+      b.coeffs.max_distance = r.num();
+      if (!(b.coeffs.max_distance >= 0)) r.fail("bond max_distance must be >= 0");
+      const auto sep = r.get<unsigned char>();
+      if (sep > 1 || (sep && b.status != BondStatus::Broken)) r.fail("bad bond separated flag");
+      b.separated = sep != 0;
+    } else {
+      b.coeffs.max_distance = -1;   // filled from the interaction table below
+    }
   }
   if (nbr != nbroken) r.fail("broken count does not match the bond list");
   std::map<std::pair<int, int>, std::size_t> layers;
@@ -454,6 +472,15 @@ void BondModel::deserialize(const std::string& data) {
     broken_by_layer_[low] += c;
   }
   resolve_by_id();
+  broken_sep_ = 0;
+  for (Bond& b : bonds_) {
+    broken_sep_ += b.separated;
+    if (b.coeffs.max_distance >= 0) continue;
+    b.coeffs.max_distance = 0;
+    if (b.ia < 0 || b.ib < 0) continue;
+    const BondParams& bp = sim_.materials.law(p.material[b.ia], p.material[b.ib]).bond;
+    if (bp.break_on_separation) b.coeffs.max_distance = (p.radius[b.ia] + p.radius[b.ib]) * bp.contact_radius_factor;
+  }
   bf_.assign(bonds_.size(), Vec3::Zero());
   bta_.assign(bonds_.size(), Vec3::Zero());
   btb_.assign(bonds_.size(), Vec3::Zero());

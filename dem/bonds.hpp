@@ -36,6 +36,7 @@ struct Bond {
   double sigma = 0, tau = 0;    // stresses at the last update (at break: the breaking values), Pa
   BondStatus status = BondStatus::Active;
   double broken_time = -1;      // s, when it broke
+  bool separated = false;       // broke by separation (beyond the contact radii), not by stress
 };
 
 // Stress ratios of one bond (tests, pictures).
@@ -64,6 +65,8 @@ class BondModel {
 
   std::size_t formed() const { return formed_; }
   std::size_t broken() const { return broken_; }
+  // Of broken(): those that broke by separation (BondParams::break_on_separation).
+  std::size_t broken_by_separation() const { return broken_sep_; }
   std::size_t active() const { return active_; }
   // Broken bonds by soil layer (particles.layer): element k counts the broken bonds whose lower
   // layer index is k (a bond with one unlayered particle, layer -1, counts in the other's layer;
@@ -102,7 +105,7 @@ class BondModel {
   double formation_time_ = -1;
   bool formed_flag_ = false;
   std::vector<Bond> bonds_;
-  std::size_t formed_ = 0, broken_ = 0, active_ = 0;
+  std::size_t formed_ = 0, broken_ = 0, active_ = 0, broken_sep_ = 0;
   std::vector<std::size_t> broken_by_layer_;
   std::map<std::pair<int, int>, std::size_t> broken_by_pair_;
   // per-bond contributions of the last update, and particle -> (bond, side) adjacency

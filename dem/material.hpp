@@ -34,6 +34,10 @@ struct BondParams {
   double shear_strength = 0;      // tau_max, Pa
   double disk_scale = 1.0;        // R_b = disk_scale * min(r_i, r_j)
   double contact_radius_factor = 1.0;  // bonds form where (r_i+r_j)*factor >= distance
+  // EDEM keeps a bond in the contact of the two contact spheres (radius = factor x r): when the
+  // centres move farther apart than (r_i + r_j) x factor the contact, and the bond with it, is
+  // gone. true (the default) applies that rule; false keeps only the stress criterion.
+  bool break_on_separation = true;
   double stiffness_spread = 0.0;  // uniform +-fraction per bond, drawn from the seed
   double strength_spread = 0.0;   // uniform +-fraction per bond
 };

@@ -133,6 +133,7 @@ void summary_interaction(std::ostringstream& os, const std::string& key, const I
     os << key << ".bond_shear_strength = " << fmt(b.shear_strength) << "\n";
     os << key << ".bond_disk_scale = " << fmt(b.disk_scale) << "\n";
     os << key << ".bond_contact_radius_factor = " << fmt(b.contact_radius_factor) << "\n";
+    os << key << ".bond_break_on_separation = " << (b.break_on_separation ? "true" : "false") << "\n";
     os << key << ".bond_stiffness_spread = " << fmt(b.stiffness_spread) << "\n";
     os << key << ".bond_strength_spread = " << fmt(b.strength_spread) << "\n";
   }
@@ -350,6 +351,7 @@ InteractionParams mix_interactions(const InteractionParams& a, const Interaction
     p.bond.shear_strength = std::min(a.bond.shear_strength, b.bond.shear_strength);
     p.bond.disk_scale = am(a.bond.disk_scale, b.bond.disk_scale);
     p.bond.contact_radius_factor = am(a.bond.contact_radius_factor, b.bond.contact_radius_factor);
+    p.bond.break_on_separation = a.bond.break_on_separation && b.bond.break_on_separation;
     p.bond.stiffness_spread = am(a.bond.stiffness_spread, b.bond.stiffness_spread);
     p.bond.strength_spread = am(a.bond.strength_spread, b.bond.strength_spread);
   } else {

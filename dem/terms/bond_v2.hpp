@@ -8,7 +8,11 @@
 //   dMt = -w_t S_n (J/2) dt        [N m]
 //   break when  sigma = max(0, -Fn.n)/A + 2 |Mt| R_b / J  > sigma_max            [Pa]
 //          or   tau   = |Ft|/A + |Mn| R_b / J             > tau_max              [Pa]
-//   (only tension counts toward sigma: a compressive normal force never breaks a bond).
+//   (only tension counts toward sigma: a compressive normal force never breaks a bond);
+//   or, EDEM's contact rule (BondParams::break_on_separation, the default), when the centre
+//   distance exceeds max_distance = (r_i + r_j) x contact_radius_factor: the bond lives in the
+//   contact of the two contact spheres and goes with it (EDEM manual, Bonding V2: the bonds act
+//   beyond physical contact only as far as the contact radius reaches).
 // v and w are relative, i minus j, at the bond (the contact point at the middle of the
 // gap/overlap, lever arms l_i = r_i - delta/2, l_j = r_j - delta/2 as in the pair contacts):
 //   v_rel = v_i - v_j - (l_i w_i + l_j w_j) x n,   w_rel = w_i - w_j,
@@ -37,6 +41,7 @@ struct BondCoeffs {
   double Rb = 0;          // bond radius, m
   double Sn = 0, St = 0;  // stiffness per unit area, N/m^3
   double sigma_max = 0, tau_max = 0;   // strengths, Pa
+  double max_distance = 0;             // m; > 0: the bond breaks when the centres are farther apart
   double area() const { return std::numbers::pi * Rb * Rb; }
   double polar() const { return std::numbers::pi * Rb * Rb * Rb * Rb / 2; }
 };
@@ -53,6 +58,7 @@ struct BondGeometry {
   Vec3 v_rel;      // v_i - v_j at the bond point, m/s
   Vec3 w_rel;      // w_i - w_j, rad/s
   double spin;     // 0.5 (w_i + w_j) . n, rad/s
+  double dist;     // centre distance, m
   double dt;       // s
 };
 
@@ -61,6 +67,7 @@ struct BondResult {
   Vec3 torque_i = Vec3::Zero(), torque_j = Vec3::Zero();
   double sigma = 0, tau = 0;      // Pa
   bool broken = false;
+  bool separated = false;         // broken because dist > max_distance (not by stress)
 };
 
 struct BondV2 {
@@ -110,7 +117,8 @@ struct BondV2 {
     // 3. strength check, Eqs. (9)-(10); fn < 0 is tension (force on i pointing towards j)
     out.sigma = (fn < 0 ? -fn : 0.0) / A + 2.0 * s.Mt.norm() * c.Rb / J;
     out.tau = s.Ft.norm() / A + std::abs(mn) * c.Rb / J;
-    if (out.sigma > c.sigma_max || out.tau > c.tau_max) {
+    out.separated = c.max_distance > 0 && g.dist > c.max_distance;
+    if (out.sigma > c.sigma_max || out.tau > c.tau_max || out.separated) {
       out.broken = true;
       out.force.setZero();
       out.torque_i.setZero();

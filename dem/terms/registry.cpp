@@ -36,6 +36,7 @@ const std::vector<TermInfo>& registry() {
         {"bond_shear_strength", "Pa", "shear strength tau_max"},
         {"bond_disk_scale", "-", "R_b = bond_disk_scale x min(r_i, r_j)"},
         {"bond_contact_radius_factor", "-", "bonds form where distance <= (r_i + r_j) x factor"},
+        {"bond_break_on_separation", "bool", "true (EDEM): a bond also breaks when distance > (r_i + r_j) x factor"},
         {"bond_stiffness_spread", "-", "uniform +-fraction of S_n, S_t per bond (seeded)"},
         {"bond_strength_spread", "-", "uniform +-fraction of sigma_max, tau_max per bond (seeded)"}},
        {"axis (Vec3, -)", "Fn (Vec3, N)", "Ft (Vec3, N)", "Mn (Vec3, N m)", "Mt (Vec3, N m)"}, {},

@@ -271,6 +271,60 @@ TEST_CASE("bonds: tensile break at sigma_max, shear break at tau_max", "[bonds]"
   }
 }
 
+TEST_CASE("bonds: EDEM's contact rule breaks a bond once the contact spheres part", "[bonds]") {
+  // strengths far beyond reach: only the separation rule can break the bond. Contact spheres of
+  // 1.02 r: the bond must break at the first step whose centre distance exceeds 2 r x 1.02, i.e.
+  // after a stretch of 2 r (1.02 - 1.01) = 2e-5 m from L0.
+  const double dt = 1e-7, V = 0.02;   // m/s: 2e-9 m per step, 1e-4 of the stretch
+  const double limit = 2 * r0 * 1.02;
+  for (bool rule : {true, false}) {
+    BondParams bp = bond_params(1e10, 5e9, 1e15, 1e15);
+    bp.break_on_separation = rule;
+    Simulation s;
+    bonded_pair(s, bp, dt);
+    BondModel bm(s, 1);
+    bm.form_bonds();
+    s.initialize();
+    REQUIRE_THAT(bm.bonds()[0].coeffs.max_distance, WithinRel(rule ? limit : 0.0, 1e-15));
+    Drive d{{{1, Vec3::Zero(), Vec3::Zero()}, {2, Vec3(V, 0, 0), Vec3::Zero()}}};
+    d.apply(s);
+    double dist_at_break = -1, dist_before = -1;
+    for (int k = 0; k < 15000 && dist_at_break < 0; ++k) {
+      dist_before = (s.particles.x[idx(s, 2)] - s.particles.x[idx(s, 1)]).norm();
+      s.step();
+      if (bm.bonds()[0].status != BondStatus::Active) {
+        dist_at_break = (s.particles.x[idx(s, 2)] - s.particles.x[idx(s, 1)]).norm();
+        break;
+      }
+      d.apply(s);
+    }
+    if (rule) {
+      INFO("distance at break " << dist_at_break << " m, limit " << limit << " m");
+      REQUIRE(dist_at_break > 0);
+      // the bond is evaluated at the positions of the step that crossed the limit
+      REQUIRE(dist_before <= limit + V * dt);
+      REQUIRE(dist_at_break > limit - V * dt);
+      REQUIRE(dist_at_break <= limit + 2 * V * dt);
+      REQUIRE(bm.broken() == 1);
+      REQUIRE(bm.broken_by_separation() == 1);
+      REQUIRE(bm.bonds()[0].separated);
+      REQUIRE(bm.bonds()[0].sigma < 1e15);   // not by stress
+      // the state keeps the flag through a save / load
+      Simulation s2;
+      bonded_pair(s2, bp, dt);
+      BondModel bm2(s2, 1);
+      bm2.deserialize(bm.serialize());
+      REQUIRE(bm2.broken_by_separation() == 1);
+      REQUIRE(bm2.bonds()[0].separated);
+      REQUIRE(bm2.bonds()[0].coeffs.max_distance == bm.bonds()[0].coeffs.max_distance);
+    } else {
+      REQUIRE(dist_at_break < 0);   // 15000 steps = 3e-5 m of stretch, past the limit: still bonded
+      REQUIRE(bm.active() == 1);
+      REQUIRE(bm.broken_by_separation() == 0);
+    }
+  }
+}
+
 namespace {
 // Sets the pair to the exact rigid motion at time t (rotation Omega about the centre c0 + V t,
 // applied to the reference positions p1, p2) and evaluates the bond alone.
