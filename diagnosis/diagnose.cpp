@@ -1,0 +1,627 @@
+#include "diagnosis/diagnose.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace diagnosis {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A model's values on the recording's samples: draft at the data-zone force samples, surface
+// height at every station point (NaN where the model has none).
+struct Samples {
+  std::vector<double> fx, fz;
+  std::vector<double> z;
+};
+
+// Which samples belong to the fit half (1) or the held-out half (0).
+struct Halves {
+  std::vector<char> force_fit;     // per aligned force sample
+  std::vector<char> point_fit;     // per profile point (flattened station order)
+  bool have_held_profile = false;
+};
+
+struct Context {
+  const Recording& rec;
+  const Simulator& simulate;
+  AlignedForce base_force;                 // fixes the force sample set
+  std::vector<double> z_rec;               // flattened station points
+  std::vector<int> point_station;          // station number of each point
+  double sigma_f = 1, sigma_p = 1;
+  double rho_f = 0, rho_p = 0;
+  Halves halves;
+  int simulations = 0;
+
+  Samples run(const std::vector<EffectSetting>& settings, SimResult* keep = nullptr) {
+    SimResult r = simulate(settings);
+    ++simulations;
+    Samples s = samples_of(r);
+    if (keep) *keep = std::move(r);
+    return s;
+  }
+
+  Samples samples_of(const SimResult& r) const {
+    const AlignedForce a = align_force(rec, r.force);
+    Samples s;
+    s.fx = a.fx_sim;
+    s.fz = a.fz_sim;
+    for (const AlignedProfile& p : align_profiles(rec, r.profiles))
+      s.z.insert(s.z.end(), p.z_sim.begin(), p.z_sim.end());
+    return s;
+  }
+
+  // chi-square of recording - model over one half (fit = 1, held = 0) or all (-1); profile points
+  // where either model of a comparison has no value are skipped through `mask`.
+  double chi2(const Samples& m, int half, const std::vector<char>& mask) const {
+    double c = 0;
+    for (std::size_t k = 0; k < m.fx.size(); ++k) {
+      if (half >= 0 && halves.force_fit[k] != half) continue;
+      const double r = (base_force.fx_rec[k] - m.fx[k]) / sigma_f;
+      c += r * r;
+    }
+    for (std::size_t k = 0; k < m.z.size(); ++k) {
+      if (!mask[k]) continue;
+      if (half >= 0 && halves.point_fit[k] != half) continue;
+      const double r = (z_rec[k] - m.z[k]) / sigma_p;
+      c += r * r;
+    }
+    return c;
+  }
+
+  std::vector<char> mask_of(std::initializer_list<const Samples*> models) const {
+    std::vector<char> mask(z_rec.size(), 1);
+    for (const Samples* m : models)
+      for (std::size_t k = 0; k < mask.size(); ++k)
+        if (!std::isfinite(m->z[k]) || !std::isfinite(z_rec[k])) mask[k] = 0;
+    return mask;
+  }
+
+  // effective number of independent samples in a half (-1: all)
+  double n_eff(int half, const std::vector<char>& mask) const {
+    double nf = 0, np = 0;
+    for (std::size_t k = 0; k < halves.force_fit.size(); ++k)
+      if (half < 0 || halves.force_fit[k] == half) nf += 1;
+    for (std::size_t k = 0; k < mask.size(); ++k)
+      if (mask[k] && (half < 0 || halves.point_fit[k] == half)) np += 1;
+    return nf * (1 - rho_f) / (1 + rho_f) + np * (1 - rho_p) / (1 + rho_p);
+  }
+  double n_raw(int half, const std::vector<char>& mask) const {
+    double n = 0;
+    for (std::size_t k = 0; k < halves.force_fit.size(); ++k)
+      if (half < 0 || halves.force_fit[k] == half) n += 1;
+    for (std::size_t k = 0; k < mask.size(); ++k)
+      if (mask[k] && (half < 0 || halves.point_fit[k] == half)) n += 1;
+    return n;
+  }
+};
+
+FitSummary summarize(const Recording& rec, const SimResult& r, const Context& ctx, const Samples& s) {
+  const AlignedForce a = align_force(rec, r.force);
+  const FitStatistics f = fit_statistics(a, align_profiles(rec, r.profiles));
+  FitSummary out;
+  out.rms_fx = f.rms_fx;
+  out.rms_fz = f.rms_fz;
+  out.rms_profile = f.rms_profile;
+  out.n_force = f.n_force;
+  out.n_profile = f.n_profile;
+  out.chi2 = ctx.chi2(s, -1, ctx.mask_of({&s}));
+  return out;
+}
+
+// sd of one profile point's residual from the scatter between stations: at each y of a grid the
+// stations share, the deviations of the station residuals from their mean; a robust pooled sd
+// (1.4826 MAD) times sqrt(S/(S-1)). A systematic effect that is the same at every station
+// cancels; the recording's measurement noise and the bin-to-bin scatter of the profiles (what a
+// systematic difference must stand out against) remain. NaN when fewer than two stations share
+// a grid.
+double station_scatter_sd(const std::vector<AlignedProfile>& ps) {
+  if (ps.size() < 2) return kNaN;
+  const std::size_t n = ps[0].y.size();
+  for (const AlignedProfile& p : ps)
+    if (p.y.size() != n) return kNaN;
+  std::vector<double> dev;
+  const double S = static_cast<double>(ps.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    double sum = 0;
+    int cnt = 0;
+    for (const AlignedProfile& p : ps) {
+      if (std::abs(p.y[k] - ps[0].y[k]) > 1e-9) return kNaN;
+      const double r = p.z_rec[k] - p.z_sim[k];
+      if (std::isfinite(r)) { sum += r; ++cnt; }
+    }
+    if (cnt != static_cast<int>(ps.size())) continue;
+    for (const AlignedProfile& p : ps) dev.push_back(p.z_rec[k] - p.z_sim[k] - sum / cnt);
+  }
+  if (dev.size() < 8) return kNaN;
+  auto med = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double m0 = med(dev);
+  for (double& d : dev) d = std::abs(d - m0);
+  return 1.4826 * med(dev) * std::sqrt(S / (S - 1));
+}
+
+Located locate(const Recording& rec, const SimResult& r, double sigma_point, const LocateOptions& o) {
+  Located L;
+  const AlignedForce a = align_force(rec, r.force);
+  L.force = locate_force_regions(rec, a, ForceComponent::fx, o);
+  const std::vector<AlignedProfile> ps = align_profiles(rec, r.profiles);
+  const MeanProfileResidual m = mean_profile_residual(ps);
+  if (m.y.size() >= 8) {
+    // the mean over stations of one point's noise: sigma_point / sqrt(stations); its correlation
+    // along y from the residual itself
+    NoiseEstimate pn = estimate_noise(m.residual);
+    double mean_st = 0;
+    for (int c : m.stations) mean_st += c;
+    mean_st /= static_cast<double>(m.stations.size());
+    pn.sigma = sigma_point / std::sqrt(std::max(1.0, mean_st));
+    pn.n = 0;
+    L.profile = locate_regions(m.y, m.residual, m.z_sim, m.z_rec, pn, o);
+  }
+  L.layer_draft_sim = r.layer_draft;
+  return L;
+}
+
+bool anything(const Located& L) { return !L.force.regions.empty() || !L.profile.regions.empty(); }
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os << std::setprecision(prec) << v;
+  return os.str();
+}
+
+// Parabola through three points: returns (vertex x, second derivative), or NaN when flat/concave.
+std::pair<double, double> parabola(double x0, double y0, double x1, double y1, double x2, double y2) {
+  const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1);
+  const double A = (d12 - d01) / (x2 - x0);   // half the second derivative
+  if (!(A > 0)) return {kNaN, kNaN};
+  const double B = d01 - A * (x0 + x1);
+  return {-B / (2 * A), 2 * A};
+}
+
+struct Eval {
+  double p;
+  Samples m;
+  SimResult r;
+};
+
+struct Fit1D {
+  std::size_t best = 0;
+  std::vector<Eval> ev;
+  double sd = kNaN;
+  int sims = 0;
+};
+
+// Fits one magnitude p of effect `c` (its other parameters `fixed`) with the effects `others` on,
+// by successive parabolic interpolation of the fit-half chi-square against `ref` (the model the
+// mask is taken with), starting from the evaluations in `seed` and the first trial p_next.
+Fit1D fit_magnitude(Context& ctx, const std::vector<EffectSetting>& others, const CandidateSpec& c,
+                    const std::map<std::string, double>& fixed, std::vector<Eval> seed, double p_next,
+                    const Samples& ref, int max_evals) {
+  Fit1D F;
+  F.ev = std::move(seed);
+  auto setting_at = [&](double p) {
+    EffectSetting e{c.effect, fixed};
+    e.params[c.magnitude] = p;
+    return e;
+  };
+  auto chi = [&](const Eval& e) { return ctx.chi2(e.m, 1, ctx.mask_of({&ref, &e.m})); };
+  for (int it = 0; it < max_evals; ++it) {
+    bool seen = false;
+    for (const Eval& e : F.ev)
+      if (std::abs(e.p - p_next) <= 1e-6 * std::max(1.0, std::abs(e.p))) seen = true;
+    if (seen) break;
+    std::vector<EffectSetting> with = others;
+    with.push_back(setting_at(p_next));
+    Eval e{p_next, {}, {}};
+    e.m = ctx.run(with, &e.r);
+    ++F.sims;
+    F.ev.push_back(std::move(e));
+    if (F.ev.size() < 3) {
+      p_next = std::clamp(F.ev[0].p + 0.5 * (F.ev[1].p - F.ev[0].p), c.lower, c.upper);
+      continue;
+    }
+    std::vector<std::size_t> idx(F.ev.size());
+    for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+    std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) { return chi(F.ev[u]) < chi(F.ev[v]); });
+    std::array<std::size_t, 3> b3{idx[0], idx[1], idx[2]};
+    std::sort(b3.begin(), b3.end(), [&](std::size_t u, std::size_t v) { return F.ev[u].p < F.ev[v].p; });
+    const auto [vx, curv] = parabola(F.ev[b3[0]].p, chi(F.ev[b3[0]]), F.ev[b3[1]].p, chi(F.ev[b3[1]]), F.ev[b3[2]].p,
+                                     chi(F.ev[b3[2]]));
+    (void)curv;
+    if (!std::isfinite(vx)) {   // not convex yet: step past the best point, away from the worst
+      const Eval& best = F.ev[idx[0]];
+      const Eval& worst = F.ev[idx.back()];
+      p_next = std::clamp(best.p + (best.p - worst.p), c.lower, c.upper);
+    } else {
+      p_next = std::clamp(vx, c.lower, c.upper);
+    }
+  }
+  for (std::size_t k = 1; k < F.ev.size(); ++k)
+    if (chi(F.ev[k]) < chi(F.ev[F.best])) F.best = k;
+  // uncertainty from the curvature through the best point and its two nearest neighbours,
+  // inflated for the autocorrelation (n / n_eff)
+  if (F.ev.size() >= 3) {
+    const double pb = F.ev[F.best].p;
+    std::vector<std::size_t> near(F.ev.size());
+    for (std::size_t k = 0; k < near.size(); ++k) near[k] = k;
+    std::sort(near.begin(), near.end(),
+              [&](std::size_t u, std::size_t v) { return std::abs(F.ev[u].p - pb) < std::abs(F.ev[v].p - pb); });
+    std::array<std::size_t, 3> n3{near[0], near[1], near[2]};
+    std::sort(n3.begin(), n3.end(), [&](std::size_t u, std::size_t v) { return F.ev[u].p < F.ev[v].p; });
+    const auto [vx, curv] = parabola(F.ev[n3[0]].p, chi(F.ev[n3[0]]), F.ev[n3[1]].p, chi(F.ev[n3[1]]), F.ev[n3[2]].p,
+                                     chi(F.ev[n3[2]]));
+    (void)vx;
+    const std::vector<char> m = ctx.mask_of({&ref, &F.ev[F.best].m});
+    if (std::isfinite(curv)) F.sd = std::sqrt(2.0 / curv) * std::sqrt(ctx.n_raw(1, m) / std::max(1.0, ctx.n_eff(1, m)));
+  }
+  return F;
+}
+
+}  // namespace
+
+Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::vector<CandidateSpec>& candidates,
+                   const DiagnosisOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Diagnosis D;
+  Context ctx{rec, simulate, {}, {}, {}, 1, 1, 0, 0, {}, 0};
+
+  // 1. base
+  std::vector<EffectSetting> current;
+  Samples cur = ctx.run(current, &D.base);
+  ctx.base_force = align_force(rec, D.base.force);
+  const std::vector<AlignedProfile> bp = align_profiles(rec, D.base.profiles);
+  for (std::size_t s = 0; s < bp.size(); ++s)
+    for (double z : bp[s].z_rec) {
+      ctx.z_rec.push_back(z);
+      ctx.point_station.push_back(static_cast<int>(s));
+    }
+  const NoiseEstimate nf = force_residual_noise(rec, ctx.base_force, ForceComponent::fx);
+  ctx.sigma_f = nf.sigma;
+  ctx.rho_f = nf.rho_upper();
+  // one profile point's noise: the scatter between stations (station_scatter_sd); with a single
+  // station, the recording's stated noise, else the difference-based estimate along y
+  const MeanProfileResidual mp = mean_profile_residual(bp);
+  double sp = station_scatter_sd(bp);
+  if (!std::isfinite(sp) && mp.y.size() >= 8) sp = profile_residual_noise(rec, mp).sigma;
+  if (!std::isfinite(sp)) sp = rec.conditions.noise_profile.value_or(0.005);
+  if (rec.conditions.noise_profile) sp = std::max(sp, *rec.conditions.noise_profile);
+  ctx.sigma_p = std::max(sp, 1e-6);
+  ctx.rho_p = mp.y.size() >= 8 ? estimate_noise(mp.residual).rho_upper() : 0.0;
+  D.sigma_force = ctx.sigma_f;
+  D.sigma_profile = ctx.sigma_p;
+  // halves
+  const FitHeldOutSplit split = split_fit_heldout(rec, opt.travel_blocks);
+  {
+    std::set<std::size_t> fit_rows(split.fit_samples.begin(), split.fit_samples.end());
+    ctx.halves.force_fit.resize(ctx.base_force.size());
+    for (std::size_t k = 0; k < ctx.base_force.size(); ++k)
+      ctx.halves.force_fit[k] = fit_rows.count(ctx.base_force.first_index + k) ? 1 : 0;
+    std::vector<char> st_fit(bp.size(), 0);
+    for (std::size_t s = 0; s < bp.size(); ++s)
+      for (double x : split.fit_stations)
+        if (std::abs(x - bp[s].station_x) <= limits::kStationTolerance) st_fit[s] = 1;
+    ctx.halves.point_fit.resize(ctx.z_rec.size());
+    for (std::size_t k = 0; k < ctx.z_rec.size(); ++k) {
+      ctx.halves.point_fit[k] = st_fit[ctx.point_station[k]];
+      if (!st_fit[ctx.point_station[k]]) ctx.halves.have_held_profile = true;
+    }
+  }
+  D.fit_before = summarize(rec, D.base, ctx, cur);
+  D.located_base = locate(rec, D.base, ctx.sigma_p, opt.locate);
+  D.log.push_back("base: chi2 " + fmt(D.fit_before.chi2, 5) + ", draft residual RMS " + fmt(D.fit_before.rms_fx) +
+                  " N, profile residual RMS " + fmt(1e3 * D.fit_before.rms_profile) + " mm; noise sd " +
+                  fmt(ctx.sigma_f) + " N (rho " + fmt(ctx.rho_f, 2) + "), " + fmt(1e3 * ctx.sigma_p) + " mm");
+
+  std::vector<const CandidateSpec*> pool;
+  for (const CandidateSpec& c : candidates) pool.push_back(&c);
+  SimResult cur_result = D.base;
+  Located located = D.located_base;
+  std::vector<std::pair<const CandidateSpec*, std::map<std::string, double>>> acc_specs;   // of D.accepted
+
+  for (int round = 0; round < opt.max_rounds && !pool.empty(); ++round) {
+    if (!anything(located)) {
+      D.log.push_back("round " + std::to_string(round + 1) + ": no significant mismatch left; stop");
+      break;
+    }
+    // 3. screen
+    struct Screened {
+      const CandidateSpec* c;
+      std::map<std::string, double> fixed;
+      Samples probe;
+      SimResult probe_result;
+      double a = 0, share = 0;
+    };
+    std::vector<Screened> ok;
+    std::vector<const CandidateSpec*> keep;
+    for (const CandidateSpec* c : pool) {
+      std::map<std::string, double> fixed = c->fixed;
+      if (c->place && !c->place(located, fixed)) {
+        D.rejected.push_back({c->effect, "the located mismatches give it nothing to stand on (no region of its kind)", 0});
+        continue;
+      }
+      EffectSetting e{c->effect, fixed};
+      e.params[c->magnitude] = c->probe;
+      std::vector<EffectSetting> with = current;
+      with.push_back(e);
+      Screened s{c, fixed, {}, {}, 0, 0};
+      s.probe = ctx.run(with, &s.probe_result);
+      const std::vector<char> mask = ctx.mask_of({&cur, &s.probe});
+      double rs = 0, ss = 0, rr = 0;
+      for (std::size_t k = 0; k < cur.fx.size(); ++k) {
+        const double r = (ctx.base_force.fx_rec[k] - cur.fx[k]) / ctx.sigma_f;
+        const double d = (s.probe.fx[k] - cur.fx[k]) / ctx.sigma_f;
+        rs += r * d; ss += d * d; rr += r * r;
+      }
+      for (std::size_t k = 0; k < cur.z.size(); ++k) {
+        if (!mask[k]) continue;
+        const double r = (ctx.z_rec[k] - cur.z[k]) / ctx.sigma_p;
+        const double d = (s.probe.z[k] - cur.z[k]) / ctx.sigma_p;
+        rs += r * d; ss += d * d; rr += r * r;
+      }
+      // the residual's pure-noise part cannot be explained: share of the excess over noise
+      const double noise = ctx.n_raw(-1, mask);
+      const double excess = std::max(rr - noise, 1e-12);
+      s.a = ss > 0 ? rs / ss : 0;
+      s.share = ss > 0 && rs > 0 ? std::min(1.0, rs * rs / ss / excess) : 0;
+      D.log.push_back("screen " + c->effect + " at " + c->magnitude + " = " + fmt(c->probe) + ": explains " +
+                      fmt(100 * s.share, 3) + " % of the excess residual (scale " + fmt(s.a, 3) + ")");
+      if (s.a <= 0) {
+        D.rejected.push_back({c->effect, "its change points away from the recording (first-order scale " + fmt(s.a, 3) + ")", s.share});
+        continue;
+      }
+      if (s.share < opt.min_explained) {
+        D.rejected.push_back({c->effect, "explains only " + fmt(100 * s.share, 2) + " % of the located residual", s.share});
+        continue;
+      }
+      ok.push_back(std::move(s));
+      keep.push_back(c);
+    }
+    pool = keep;
+    if (ok.empty()) {
+      D.log.push_back("round " + std::to_string(round + 1) + ": no candidate left after screening; stop");
+      break;
+    }
+    std::stable_sort(ok.begin(), ok.end(), [](const Screened& u, const Screened& v) { return u.share > v.share; });
+
+    // 4-5. fit the best ranked (the top fit_top of them, to tell apart effects whose first-order
+    // signatures are alike), test each, accept the passing one with the lowest fit-half chi2
+    struct Outcome {
+      const Screened* s = nullptr;
+      bool pass = false;
+      std::string why;
+      AcceptedEffect A;
+      Samples m;
+      SimResult r;
+      double fit_chi2 = 0;
+    };
+    std::vector<Outcome> outcomes;
+    for (std::size_t rank = 0; rank < ok.size() && static_cast<int>(rank) < std::max(1, opt.fit_top); ++rank) {
+      const Screened& s = ok[rank];
+      const CandidateSpec& c = *s.c;
+      auto setting_at = [&](double p) {
+        EffectSetting e{c.effect, s.fixed};
+        e.params[c.magnitude] = p;
+        return e;
+      };
+      std::vector<Eval> seed;
+      seed.push_back({c.none, cur, cur_result});
+      seed.push_back({c.probe, s.probe, s.probe_result});
+      const double p0 = std::clamp(c.none + s.a * (c.probe - c.none), c.lower, c.upper);
+      const Fit1D F = fit_magnitude(ctx, current, c, s.fixed, std::move(seed), p0, cur, opt.max_fit_evaluations);
+      const Eval& best = F.ev[F.best];
+      const double sd = F.sd;
+      const std::vector<Eval>& ev = F.ev;
+      const int k_params = 1 + static_cast<int>(s.fixed.size() - c.fixed.size());   // placed ones count
+      const std::vector<char> mask = ctx.mask_of({&cur, &best.m});
+      const double fit_base = ctx.chi2(cur, 1, mask), fit_ext = ctx.chi2(best.m, 1, mask);
+      const double held_base = ctx.chi2(cur, 0, mask), held_ext = ctx.chi2(best.m, 0, mask);
+      const double ne_fit = ctx.n_eff(1, mask), ne_held = ctx.n_eff(0, mask);
+      NestedFTest ft, ht;
+      if (best.p != c.none && fit_ext > 0 && ne_fit > k_params + 1) ft = nested_f_test(fit_base, fit_ext, 0, k_params, ne_fit);
+      if (best.p != c.none && held_ext > 0 && ne_held > k_params + 1) ht = nested_f_test(held_base, held_ext, 0, k_params, ne_held);
+      D.log.push_back(c.effect + ": fitted " + c.magnitude + " = " + fmt(best.p, 4) + " " + c.unit + " (sd " + fmt(sd, 2) +
+                      ") with " + std::to_string(ev.size() - 2) + " simulations; fit half chi2 " + fmt(fit_base, 5) +
+                      " -> " + fmt(fit_ext, 5) + " (F p = " + fmt(ft.p_value, 3) + "), held-out chi2 " +
+                      fmt(held_base, 5) + " -> " + fmt(held_ext, 5) + " (F p = " + fmt(ht.p_value, 3) + ")");
+      Outcome o;
+      o.s = &s;
+      o.pass = ft.p_value < opt.alpha && held_ext < held_base && ht.p_value < opt.alpha;
+      if (ft.p_value >= opt.alpha) o.why = "the improvement on the fit half is not significant (F test p = " + fmt(ft.p_value, 3) + ")";
+      else if (!(held_ext < held_base)) o.why = "it does not hold on held-out data (chi2 " + fmt(held_base, 5) + " -> " + fmt(held_ext, 5) + ")";
+      else if (!o.pass) o.why = "the held-out improvement is not significant (F test p = " + fmt(ht.p_value, 3) + ")";
+      o.A.setting = setting_at(best.p);
+      o.A.describe = c.describe;
+      o.A.magnitude = c.magnitude;
+      o.A.unit = c.unit;
+      o.A.value = best.p;
+      o.A.sd = sd;
+      o.A.p_fit = ft.p_value;
+      o.A.p_heldout = ht.p_value;
+      o.A.chi2_before = ctx.chi2(cur, -1, mask);
+      o.A.chi2_after = ctx.chi2(best.m, -1, mask);
+      o.m = best.m;
+      o.r = best.r;
+      o.fit_chi2 = fit_ext;
+      outcomes.push_back(std::move(o));
+    }
+    const Outcome* win = nullptr;
+    for (const Outcome& o : outcomes)
+      if (o.pass && (!win || o.fit_chi2 < win->fit_chi2)) win = &o;
+    bool accepted_any = false;
+    for (const Outcome& o : outcomes) {
+      if (&o == win) continue;
+      if (!o.pass) {
+        D.rejected.push_back({o.s->c->effect, o.why, o.s->share});
+        pool.erase(std::remove(pool.begin(), pool.end(), o.s->c), pool.end());
+      }
+      // a passing runner-up stays in the pool: it is screened again against the new model
+    }
+    if (win) {
+      D.log.push_back("accept " + win->s->c->effect + " (lowest fit-half chi2 of the " + std::to_string(outcomes.size()) +
+                      " fitted)");
+      D.accepted.push_back(win->A);
+      current.push_back(win->A.setting);
+      cur = win->m;
+      cur_result = win->r;
+      pool.erase(std::remove(pool.begin(), pool.end(), win->s->c), pool.end());
+      acc_specs.push_back({win->s->c, win->s->fixed});
+      accepted_any = true;
+      // joint refinement: an effect fitted first may have absorbed part of a later one (their
+      // signatures overlap); two sweeps of one-dimensional refits of every accepted magnitude
+      // with the others held at their current values
+      if (acc_specs.size() >= 2) {
+        for (int sweep = 0; sweep < 2; ++sweep)
+          for (std::size_t i = 0; i < acc_specs.size(); ++i) {
+            const CandidateSpec& c = *acc_specs[i].first;
+            AcceptedEffect& A = D.accepted[i];
+            std::vector<EffectSetting> others;
+            for (std::size_t j = 0; j < D.accepted.size(); ++j)
+              if (j != i) others.push_back(D.accepted[j].setting);
+            double step = std::isfinite(A.sd) ? std::max(3 * A.sd, 0.05 * std::abs(A.value - c.none)) : 0.1 * std::abs(A.value - c.none);
+            if (!(step > 0)) step = 0.05 * (c.upper - c.lower);
+            std::vector<Eval> seed;
+            seed.push_back({A.value, cur, cur_result});
+            const double p_next = std::clamp(A.value + step, c.lower, c.upper);
+            const Fit1D F = fit_magnitude(ctx, others, c, acc_specs[i].second, std::move(seed), p_next, cur, 3);
+            const Eval& b = F.ev[F.best];
+            if (b.p != A.value) {
+              D.log.push_back("refine " + c.effect + ": " + c.magnitude + " " + fmt(A.value, 4) + " -> " + fmt(b.p, 4));
+              A.value = b.p;
+              A.setting.params[c.magnitude] = b.p;
+              cur = b.m;
+              cur_result = b.r;
+            }
+            if (std::isfinite(F.sd)) A.sd = F.sd;
+          }
+        current.clear();
+        for (const AcceptedEffect& a : D.accepted) current.push_back(a.setting);
+      }
+    }
+    if (!accepted_any) {
+      D.log.push_back("round " + std::to_string(round + 1) + ": nothing accepted; stop");
+      break;
+    }
+    located = locate(rec, cur_result, ctx.sigma_p, opt.locate);
+  }
+  D.final_model = cur_result;
+  D.fit_after = summarize(rec, cur_result, ctx, cur);
+  D.simulations = ctx.simulations;
+  D.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return D;
+}
+
+namespace {
+nlohmann::json region_json(const Region& r, bool profile) {
+  nlohmann::json j = {{profile ? "y_from_m" : "x_from_m", r.from},
+                      {profile ? "y_to_m" : "x_to_m", r.to},
+                      {"z_score", r.z},
+                      {"p_adjusted", r.p_adjusted}};
+  if (profile) {
+    j["mean_residual_mm"] = r.mean_residual_mm();
+    j["surface_z_min_m"] = r.z_min;
+    j["surface_z_max_m"] = r.z_max;
+  } else {
+    j["mean_residual_N"] = r.mean_residual;
+    j["relative_percent"] = std::isfinite(r.relative) ? nlohmann::json(r.relative_percent()) : nlohmann::json(nullptr);
+  }
+  return j;
+}
+nlohmann::json fit_json(const FitSummary& f) {
+  return {{"rms_draft_N", f.rms_fx}, {"rms_vertical_N", f.rms_fz}, {"rms_profile_mm", 1e3 * f.rms_profile},
+          {"chi2", f.chi2}, {"force_samples", f.n_force}, {"profile_points", f.n_profile}};
+}
+std::string layer_sentence(const std::map<std::string, double>& ld) {
+  double tot = 0;
+  for (const auto& [k, v] : ld) tot += std::abs(v);
+  if (!(tot > 0)) return "";
+  std::string best;
+  double bv = -1;
+  for (const auto& [k, v] : ld)
+    if (std::abs(v) > bv) { bv = std::abs(v); best = k; }
+  return "; in the model the draft is carried " + fmt(100 * bv / tot, 2) + " % by the " + best + " layer";
+}
+}  // namespace
+
+std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
+  nlohmann::json j;
+  j["recording"] = rec.conditions.name;
+  nlohmann::json mm = nlohmann::json::array();
+  for (const Region& r : d.located_base.force.regions) {
+    auto e = region_json(r, false);
+    e["kind"] = "draft along travel";
+    mm.push_back(e);
+  }
+  for (const Region& r : d.located_base.profile.regions) {
+    auto e = region_json(r, true);
+    e["kind"] = "surface profile across the track";
+    mm.push_back(e);
+  }
+  j["mismatches"] = mm;
+  j["layer_draft_base_N"] = d.located_base.layer_draft_sim;
+  nlohmann::json acc = nlohmann::json::array();
+  for (const AcceptedEffect& a : d.accepted)
+    acc.push_back({{"effect", a.setting.name}, {"parameters", a.setting.params}, {"fitted", a.magnitude},
+                   {"value", a.value}, {"sd", std::isfinite(a.sd) ? nlohmann::json(a.sd) : nlohmann::json(nullptr)},
+                   {"unit", a.unit}, {"p_fit", a.p_fit}, {"p_heldout", a.p_heldout},
+                   {"chi2_before", a.chi2_before}, {"chi2_after", a.chi2_after}});
+  j["accepted_effects"] = acc;
+  nlohmann::json rej = nlohmann::json::array();
+  for (const RejectedEffect& r : d.rejected) rej.push_back({{"effect", r.effect}, {"why", r.why}, {"explained", r.explained}});
+  j["rejected_effects"] = rej;
+  j["fit_before"] = fit_json(d.fit_before);
+  j["fit_after"] = fit_json(d.fit_after);
+  j["noise"] = {{"draft_sd_N", d.sigma_force}, {"profile_sd_mm", 1e3 * d.sigma_profile}};
+  j["simulations"] = d.simulations;
+  j["seconds"] = d.seconds;
+  j["log"] = d.log;
+  return j.dump(2) + "\n";
+}
+
+std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
+  std::ostringstream os;
+  os << "# Diagnosis of \"" << rec.conditions.name << "\"\n\n";
+  os << "## Where the simulation disagrees\n\n";
+  if (d.located_base.force.regions.empty() && d.located_base.profile.regions.empty())
+    os << "Nowhere significant: the base model's draft and profiles agree with the recording within its noise "
+       << "(draft sd " << fmt(d.sigma_force) << " N, profile sd " << fmt(1e3 * d.sigma_profile) << " mm).\n";
+  for (const Region& r : d.located_base.force.regions)
+    os << "- The draft force is " << fmt(std::abs(r.relative_percent()), 3) << " % " << (r.mean_residual > 0 ? "higher" : "lower")
+       << " in the recording than in the model between x = " << fmt(r.from) << " and " << fmt(r.to) << " m ("
+       << fmt(r.mean_residual, 4) << " N, z = " << fmt(r.z) << ", adjusted p = " << fmt(r.p_adjusted, 2) << ")"
+       << layer_sentence(d.located_base.layer_draft_sim) << ".\n";
+  for (const Region& r : d.located_base.profile.regions)
+    os << "- The surface is " << fmt(std::abs(r.mean_residual_mm())) << " mm " << (r.mean_residual > 0 ? "higher" : "lower")
+       << " in the recording between y = " << fmt(r.from) << " and " << fmt(r.to) << " m (surface between z = "
+       << fmt(1e3 * r.z_min) << " and " << fmt(1e3 * r.z_max) << " mm; z = " << fmt(r.z) << ").\n";
+  os << "\n## What explains it\n\n";
+  if (d.accepted.empty()) os << "No candidate effect improves the fit significantly on both halves of the data.\n";
+  for (const AcceptedEffect& a : d.accepted) {
+    os << "- **" << a.describe << "** (`" << a.setting.name << "`): " << a.magnitude << " = " << fmt(a.value, 4);
+    if (std::isfinite(a.sd)) os << " ± " << fmt(a.sd, 2);
+    if (a.unit != "-" && !a.unit.empty()) os << " " << a.unit;
+    for (const auto& [k, v] : a.setting.params)
+      if (k != a.magnitude) os << ", " << k << " = " << fmt(v, 4);
+    os << ". Chi-square " << fmt(a.chi2_before, 5) << " → " << fmt(a.chi2_after, 5) << " (F test p = " << fmt(a.p_fit, 2)
+       << " on the fit half, " << fmt(a.p_heldout, 2) << " on held-out data).\n";
+  }
+  os << "\nDraft residual RMS " << fmt(d.fit_before.rms_fx, 4) << " N → " << fmt(d.fit_after.rms_fx, 4)
+     << " N; profile residual RMS " << fmt(1e3 * d.fit_before.rms_profile) << " mm → " << fmt(1e3 * d.fit_after.rms_profile)
+     << " mm.\n\n## Candidates not accepted\n\n";
+  if (d.rejected.empty()) os << "None.\n";
+  for (const RejectedEffect& r : d.rejected) os << "- `" << r.effect << "`: " << r.why << ".\n";
+  os << "\n## Cost\n\n" << d.simulations << " simulations in " << fmt(d.seconds, 4) << " s.\n\n## Decisions\n\n";
+  for (const std::string& l : d.log) os << "- " << l << "\n";
+  return os.str();
+}
+
+}  // namespace diagnosis

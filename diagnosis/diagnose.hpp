@@ -1,0 +1,135 @@
+#pragma once
+// The diagnosis loop of issue #7 (steps 1-4 of `trench-simulation diagnose`), independent of how
+// a simulation is run: the caller hands in a Simulator (a function from a list of effect
+// settings to a simulated force trace and station profiles; apps/ wires the trench run and the
+// effects registry to it, tests wire closed-form toy models) and the candidate effects.
+//
+//  1. BASE. Simulate with no effect; align with the recording (diagnosis/residuals.hpp).
+//  2. LOCATE. Significant travel ranges of the draft residual and lateral bands of the
+//     station-averaged profile residual (locate_force_regions, locate_profile_bands).
+//     Nothing located: no effect is tried (the recording is explained within its noise).
+//  3. SCREEN. Every candidate is simulated once at its probe setting. Its sensitivity
+//     s = sim(probe) - sim(current) on the standardised samples (force / sigma_force,
+//     profile / sigma_profile) explains the share (r.s)^2 / ((s.s)(r.r)) of the current
+//     residual r to first order, at the scale a = (r.s)/(s.s) (a > 0: the recording lies on the
+//     probe's side). Ranked by explained share; candidates with a <= 0 or a share below
+//     min_explained are rejected here with that reason.
+//  4. FIT the fit_top best-ranked candidates' magnitude parameters on the FIT half of the data
+//     (split_fit_heldout: alternate stations and travel blocks): start from the linear estimate
+//     p0 = p_none + a (p_probe - p_none), then a bracketed parabolic (successive parabolic
+//     interpolation, Brent 1973 ch. 5 without the golden fallback) search over simulated
+//     chi-square, at most max_fit_evaluations simulations. Uncertainty from the curvature of
+//     the chi-square parabola at the optimum: sd = sqrt(2 / chi2''), inflated by
+//     sqrt(n / n_eff) for the autocorrelation of the force noise.
+//  5. ACCEPT when both hold: (a) the nested F test of current vs current + effect on the fit half
+//     (n_eff from the AR(1) noise) gives p < alpha, and (b) on the HELD-OUT half, which the fit
+//     never saw, chi-square falls and the same F test gives p < alpha. Otherwise rejected with
+//     the numbers. Of the fitted candidates that pass, the one with the lowest fit-half chi-square
+//     joins the current model (a passing runner-up is screened again next round, against the new
+//     model: collinear effects do not both get in); steps 2-5 repeat with the remaining
+//     candidates until a round accepts nothing.
+// Chi-square: sum over force samples of ((fx_rec - fx_sim)/sigma_f)^2 plus over profile points
+// of ((z_rec - z_sim)/sigma_p)^2, sigma_f and sigma_p the base residual's noise estimates
+// (force_residual_noise, profile_residual_noise), kept fixed through the loop.
+#include <chrono>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "diagnosis/recording.hpp"
+#include "diagnosis/residuals.hpp"
+
+namespace diagnosis {
+
+// One effect switched on with its parameter values (SI units, names as the effect declares them).
+struct EffectSetting {
+  std::string name;
+  std::map<std::string, double> params;
+};
+
+// What a simulation gives the diagnosis.
+struct SimResult {
+  ForceTrace force;                       // along travel (tool x, draft, vertical)
+  std::vector<StationProfile> profiles;   // at (at least) the recording's stations
+  // Draft attributed to the soil layers (N, mean over the data zone), names as the case has them;
+  // may be empty.
+  std::map<std::string, double> layer_draft;
+};
+
+using Simulator = std::function<SimResult(const std::vector<EffectSetting>&)>;
+
+// A candidate as the diagnosis sees it: one magnitude parameter is fitted; the others are fixed
+// (from the case, or set from the located mismatches by `place`).
+struct CandidateSpec {
+  std::string effect;                     // registry name
+  std::string describe;                   // plain words, e.g. "a hard pan (stronger deep soil)"
+  std::string magnitude;                  // the fitted parameter
+  std::string unit;                       // of the magnitude
+  double none = 0;                        // magnitude value that means "no effect"
+  double probe = 0;                       // screening value
+  double lower = 0, upper = 0;            // bounds of the magnitude
+  std::map<std::string, double> fixed;    // other parameters
+  // Optional: sets `fixed` parameters from what was located (e.g. an along-track patch takes the
+  // travel range of the strongest force region). Returns false when the located mismatches give
+  // this candidate nothing to stand on (it is then rejected with that reason).
+  std::function<bool(const struct Located&, std::map<std::string, double>&)> place;
+};
+
+struct Located {
+  LocateResult force;      // draft (fx) along travel
+  LocateResult profile;    // station-averaged profile across the track
+  std::map<std::string, double> layer_draft_sim;   // of the model it was located against
+};
+
+struct AcceptedEffect {
+  EffectSetting setting;
+  std::string describe, magnitude, unit;
+  double value = 0, sd = 0;               // fitted magnitude and its standard uncertainty
+  double p_fit = 1, p_heldout = 1;        // nested F tests
+  double chi2_before = 0, chi2_after = 0; // whole data
+};
+
+struct RejectedEffect {
+  std::string effect, why;
+  double explained = 0;                   // screening share (0 when not screened)
+};
+
+struct FitSummary {
+  double rms_fx = 0, rms_fz = 0;          // N
+  double rms_profile = 0;                 // m
+  double chi2 = 0;
+  std::size_t n_force = 0, n_profile = 0;
+};
+
+struct DiagnosisOptions {
+  double alpha = 0.01;                    // acceptance level of both F tests
+  double min_explained = 0.05;            // screening share below which a candidate is dropped
+  int max_fit_evaluations = 5;            // simulations per fit
+  int fit_top = 2;                        // screened candidates fitted per round (the best fit wins)
+  int max_rounds = 4;
+  int travel_blocks = 4;                  // split_fit_heldout
+  LocateOptions locate;
+};
+
+struct Diagnosis {
+  Located located_base;                   // against the base model
+  std::vector<AcceptedEffect> accepted;
+  std::vector<RejectedEffect> rejected;
+  FitSummary fit_before, fit_after;
+  double sigma_force = 0, sigma_profile = 0;   // N, m (base residual noise)
+  int simulations = 0;
+  double seconds = 0;
+  std::vector<std::string> log;           // one line per decision, for the report
+  SimResult base, final_model;            // for the pictures
+};
+
+Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::vector<CandidateSpec>& candidates,
+                   const DiagnosisOptions& options = {});
+
+// diagnosis.json (mismatches, accepted_effects, rejected_effects, fit_before, fit_after, costs)
+// and REPORT.md in plain words.
+std::string diagnosis_json(const Recording& rec, const Diagnosis& d);
+std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d);
+
+}  // namespace diagnosis

@@ -1,0 +1,191 @@
+// The diagnosis loop (diagnosis/diagnose.hpp) on a closed-form toy trench: a smooth draft along
+// travel and a trench-and-ridges profile, with four toy "effects" whose signatures differ (a
+// local step in draft, a uniform draft increase, higher ridges with a little more draft, a draft
+// increase proportional to a depth weight). Recordings are the toy with hidden effects plus AR(1)
+// force noise, white profile noise and a small deterministic "other bin" wiggle the model does
+// not have. The loop must name the hidden effects and no others, fit their magnitudes within
+// 25 %, halve the residual RMS, and accept nothing on recordings without an effect. What the
+// real effects do to a DEM trench is tested with the effects themselves; this checks the
+// statistics and the decisions.
+#include "diagnosis/diagnose.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+using namespace diagnosis;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double base_draft(double x) { return 1000.0 + 120.0 * std::sin(2 * kPi * x / 0.5) + 60.0 * x; }
+double base_surface(double y, double ridge) {
+  const double ay = std::abs(y);
+  if (ay < 0.12) return -0.15;
+  return ridge * std::exp(-std::pow((ay - 0.19) / 0.045, 2));
+}
+
+double param(const EffectSetting& e, const std::string& k, double def) {
+  auto it = e.params.find(k);
+  return it == e.params.end() ? def : it->second;
+}
+
+// The toy model: effects act multiplicatively / additively as their names say.
+SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
+  SimResult r;
+  double ridge = 0.05, uniform = 0, deep_factor = 1;
+  double px0 = 0, px1 = 0, pfac = 1;
+  for (const auto& e : effects) {
+    if (e.name == "adhesion") uniform += 40.0 * param(e, "gamma", 0);          // N per J/m^2
+    if (e.name == "rolling") ridge *= param(e, "factor", 1);
+    if (e.name == "hard_pan") deep_factor = param(e, "factor", 1);
+    if (e.name == "patch") {
+      px0 = param(e, "x0", 0);
+      px1 = param(e, "x1", 0);
+      pfac = param(e, "factor", 1);
+    }
+  }
+  double rolling_draft = 0;
+  for (const auto& e : effects)
+    if (e.name == "rolling") rolling_draft = 150.0 * (param(e, "factor", 1) - 1);
+  for (int k = 0; k <= 1000; ++k) {
+    const double x = 0.001 * k;
+    double f = base_draft(x);
+    f = 0.7 * f + 0.3 * f * deep_factor;          // the deep layer carries 30 % of the draft
+    f += uniform + rolling_draft;
+    if (x >= px0 && x <= px1) f *= pfac;
+    f += wiggle * std::sin(2 * kPi * x / 0.07);
+    r.force.x.push_back(x);
+    r.force.fx.push_back(f);
+    r.force.fz.push_back(0.2 * f);
+  }
+  for (double sx : {0.3, 0.42, 0.55, 0.68}) {
+    StationProfile p;
+    p.station_x = sx;
+    for (int k = -30; k <= 30; ++k) {
+      const double y = 0.01 * k;
+      p.y.push_back(y);
+      p.z.push_back(base_surface(y, ridge) + 0.2 * wiggle * 1e-5 * std::cos(2 * kPi * y / 0.13));
+    }
+    r.profiles.push_back(p);
+  }
+  r.layer_draft = {{"surface", 300}, {"middle", 400}, {"deep", 300 * deep_factor}};
+  return r;
+}
+
+Recording record(const std::vector<EffectSetting>& hidden, std::uint64_t seed, double sd_force = 30, double sd_mm = 2) {
+  SimResult t = toy(hidden, 8.0);
+  Recording rec;
+  rec.conditions.name = "toy";
+  rec.conditions.depth = 0.18;
+  rec.conditions.nominal_speed = 1.389;
+  rec.conditions.bin_length = 1.0;
+  rec.conditions.zone_x0 = 0.2;
+  rec.conditions.zone_x1 = 0.8;
+  rec.conditions.stations = {0.3, 0.42, 0.55, 0.68};
+  std::mt19937_64 g(seed);
+  std::normal_distribution<double> N(0, 1);
+  double e = N(g);
+  const double rho = 0.5;
+  for (std::size_t k = 0; k < t.force.x.size(); ++k) {
+    e = rho * e + std::sqrt(1 - rho * rho) * N(g);
+    rec.force.x.push_back(t.force.x[k]);
+    rec.force.t.push_back(t.force.x[k] / 1.389);
+    rec.force.fx.push_back(t.force.fx[k] + sd_force * e);
+    rec.force.fz.push_back(t.force.fz[k] + sd_force * N(g));
+  }
+  for (auto p : t.profiles) {
+    for (double& z : p.z) z += 1e-3 * sd_mm * N(g);
+    rec.profiles.push_back(p);
+  }
+  validate_recording(rec);
+  return rec;
+}
+
+std::vector<CandidateSpec> candidates() {
+  std::vector<CandidateSpec> c(4);
+  c[0] = {"adhesion", "soil-tool adhesion", "gamma", "J/m^2", 0, 2, 0, 20, {}, {}};
+  c[1] = {"rolling", "higher rolling resistance", "factor", "-", 1, 1.5, 0.3, 4, {}, {}};
+  c[2] = {"hard_pan", "a hard pan in the deep layer", "factor", "-", 1, 2, 0.2, 6, {}, {}};
+  c[3] = {"patch", "an along-track patch", "factor", "-", 1, 1.3, 0.3, 3, {}, {}};
+  c[3].place = [](const Located& L, std::map<std::string, double>& fixed) {
+    const Region* best = nullptr;
+    for (const Region& r : L.force.regions)
+      if (!best || std::abs(r.z) > std::abs(best->z)) best = &r;
+    if (!best) return false;
+    fixed["x0"] = best->from;
+    fixed["x1"] = best->to;
+    return true;
+  };
+  return c;
+}
+
+std::vector<std::string> names(const Diagnosis& d) {
+  std::vector<std::string> n;
+  for (const auto& a : d.accepted) n.push_back(a.setting.name);
+  std::sort(n.begin(), n.end());
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("diagnose: no effect hidden -> nothing accepted", "[diagnosis][diagnose]") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const Recording rec = record({}, seed);
+    int sims = 0;
+    Simulator sim = [&](const std::vector<EffectSetting>& e) { ++sims; return toy(e); };
+    const Diagnosis d = diagnose(rec, sim, candidates());
+    INFO(diagnosis_report_md(rec, d));
+    CHECK(d.accepted.empty());
+    CHECK(d.simulations == sims);
+  }
+}
+
+TEST_CASE("diagnose: a hidden along-track patch is located, named and fitted", "[diagnosis][diagnose]") {
+  // +25 % draft over x in [0.45, 0.6]: the mean draft over the data zone rises by about 6 %,
+  // within the paper's 10 % criterion, so the averages alone would not show it
+  const std::vector<EffectSetting> hidden = {{"patch", {{"x0", 0.45}, {"x1", 0.6}, {"factor", 1.25}}}};
+  const Recording rec = record(hidden, 11);
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+  const Diagnosis d = diagnose(rec, sim, candidates());
+  INFO(diagnosis_report_md(rec, d));
+  REQUIRE(names(d) == std::vector<std::string>{"patch"});
+  const auto& a = d.accepted[0];
+  CHECK(std::abs(a.value - 1.25) <= 0.25 * 0.25);                  // magnitude of the effect within 25 %
+  CHECK(std::abs(a.setting.params.at("x0") - 0.45) < 0.01);
+  CHECK(std::abs(a.setting.params.at("x1") - 0.6) < 0.01);
+  CHECK(d.fit_after.rms_fx < 0.5 * d.fit_before.rms_fx);
+  REQUIRE(!d.located_base.force.regions.empty());
+  const std::string js = diagnosis_json(rec, d);
+  CHECK(js.find("\"accepted_effects\"") != std::string::npos);
+  CHECK(js.find("\"mismatches\"") != std::string::npos);
+}
+
+TEST_CASE("diagnose: two hidden effects at once", "[diagnosis][diagnose]") {
+  const std::vector<EffectSetting> hidden = {{"hard_pan", {{"factor", 2.0}}}, {"rolling", {{"factor", 1.6}}}};
+  const Recording rec = record(hidden, 21);
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+  const Diagnosis d = diagnose(rec, sim, candidates());
+  INFO(diagnosis_report_md(rec, d));
+  REQUIRE(names(d) == std::vector<std::string>{"hard_pan", "rolling"});
+  for (const auto& a : d.accepted) {
+    const double truth = a.setting.name == "hard_pan" ? 2.0 : 1.6;
+    CHECK(std::abs(a.value - 1.0 - (truth - 1.0)) <= 0.25 * (truth - 1.0));   // magnitude (factor - 1) within 25 %
+  }
+  CHECK(d.fit_after.rms_fx < 0.5 * d.fit_before.rms_fx);
+  CHECK(d.fit_after.rms_profile < 0.5 * d.fit_before.rms_profile);
+}
+
+TEST_CASE("diagnose: adhesion alone, and the report says it in words", "[diagnosis][diagnose]") {
+  const std::vector<EffectSetting> hidden = {{"adhesion", {{"gamma", 3.0}}}};
+  const Recording rec = record(hidden, 31);
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+  const Diagnosis d = diagnose(rec, sim, candidates());
+  const std::string md = diagnosis_report_md(rec, d);
+  INFO(md);
+  REQUIRE(names(d) == std::vector<std::string>{"adhesion"});
+  CHECK(std::abs(d.accepted[0].value - 3.0) <= 0.25 * 3.0);
+  CHECK(md.find("soil-tool adhesion") != std::string::npos);
+  CHECK(md.find("simulations in") != std::string::npos);
+}
