@@ -1,5 +1,7 @@
 #include "dem/checkpoint.hpp"
 
+#include <cmath>
+
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -119,8 +121,8 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   std::uint64_t len;
   std::memcpy(&ver, all.data() + 8, 4);
   std::memcpy(&len, all.data() + 12, 8);
-  if (ver != kCheckpointVersion)
-    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads version " +
+  if (ver != kCheckpointVersion && ver != 1)
+    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads versions 1 and " +
                           std::to_string(kCheckpointVersion));
   if (all.size() != 20 + len + 8) throw CheckpointError(path + ": truncated or padded state file");
   const std::string_view payload = std::string_view(all).substr(20, len);
@@ -156,7 +158,20 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   s.wall_point = r.vec<Vec3>();
   s.wall_base = r.vec<Vec3>();
   s.wall_shift = r.vec<Vec3>();
-  s.contacts = r.vec<Simulation::SavedContact>();
+  if (ver == 1) {
+    // version 1 contacts had no JKR warm start: the first step of each contact solves in closed form
+    struct SavedContactV1 {
+      Id a, b;
+      Vec3 shear, roll;
+      unsigned char flags;
+    };
+    for (const SavedContactV1& c : r.vec<SavedContactV1>()) s.contacts.push_back({c.a, c.b, c.shear, c.roll, c.flags, 0.0f});
+  } else {
+    s.contacts = r.vec<Simulation::SavedContact>();
+  }
+  for (const auto& c : s.contacts)
+    if (!(std::isfinite(c.jkr_s) && c.jkr_s >= 0) || !c.shear.allFinite() || !c.roll.allFinite())
+      throw CheckpointError(path + ": contact history with a non-finite or negative value");
   std::string extra = r.str();
   if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
   for (int m : p.material)

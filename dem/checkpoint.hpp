@@ -12,7 +12,7 @@
 
 namespace dem {
 
-constexpr unsigned kCheckpointVersion = 1;
+constexpr unsigned kCheckpointVersion = 2;   // 2: contacts carry the JKR warm start (jkr_s)
 
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;

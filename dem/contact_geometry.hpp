@@ -37,6 +37,8 @@ struct ContactHistory {
   Vec3* shear = nullptr;     // tangential spring displacement, m            (tangential_mindlin)
   Vec3* roll = nullptr;      // rolling spring torque, N m                   (rolling_epsd)
   unsigned char* flags = nullptr;  // bit 0: adhesive contact established    (cohesion_jkr)
+  float* jkr_s = nullptr;    // sqrt of the last step's contact radius, m^0.5, 0 = none (cohesion_jkr:
+                             // the warm start of its contact-radius solve; optional)
 };
 
 // Force and torques one contact produces.

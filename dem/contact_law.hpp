@@ -19,7 +19,7 @@ inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, cons
   NormalResult nr;
   bool active;
   if (L.jkr) {
-    active = terms::CohesionJkr::normal(g, L, *h.flags, nr);
+    active = terms::CohesionJkr::normal(g, L, *h.flags, nr, h.jkr_s);
   } else {
     active = g.delta > 0;
     if (active) nr = terms::NormalHertz::normal(g, L);

@@ -254,9 +254,11 @@ void Simulation::rebuild(bool allow_sort) {
   // so it is negated when the pair's order flips
   std::vector<Vec3> old_shear, old_roll;
   std::vector<unsigned char> old_flags;
+  std::vector<float> old_jkr;
   old_shear.swap(shear_);
   old_roll.swap(roll_);
   old_flags.swap(flags_);
+  old_jkr.swap(jkr_s_);
 
   // 3. new list
   if (brute_force_neighbors) {
@@ -277,6 +279,7 @@ void Simulation::rebuild(bool allow_sort) {
   touching_.assign(np, 0);
   if (need_roll_) roll_.assign(np, Vec3::Zero()); else roll_.clear();
   if (need_flags_) flags_.assign(np, 0); else flags_.clear();
+  if (need_flags_) jkr_s_.assign(np, 0.0f); else jkr_s_.clear();
 #pragma omp parallel for schedule(static) num_threads(nt())
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t cb = cstart[i], ce = cstart[i + 1];
@@ -290,7 +293,10 @@ void Simulation::rebuild(bool allow_sort) {
           shear_[k] = sign * old_shear[ok];
           touching_[k] = 1;
           if (need_roll_) roll_[k] = sign * old_roll[ok];
-          if (need_flags_) flags_[k] = old_flags[ok];
+          if (need_flags_) {
+            flags_[k] = old_flags[ok];
+            jkr_s_[k] = old_jkr[ok];
+          }
           break;
         }
     }
@@ -448,7 +454,10 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
           if (need_roll_) roll_[k].setZero();
           touching_[k] = 0;
         }
-        if (need_flags_) flags_[k] = 0;
+        if (need_flags_) {
+          flags_[k] = 0;
+          jkr_s_[k] = 0;
+        }
         continue;
       }
       ContactGeometry g;
@@ -473,7 +482,8 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
         g.w_roll.setZero();
         g.I_roll = 0;
       }
-      ContactHistory h{&shear_[k], need_roll_ ? &roll_[k] : nullptr, need_flags_ ? &flags_[k] : nullptr};
+      ContactHistory h{&shear_[k], need_roll_ ? &roll_[k] : nullptr, need_flags_ ? &flags_[k] : nullptr,
+                       need_flags_ ? &jkr_s_[k] : nullptr};
       ContactOutput out;
       evaluate_contact(g, L, h, out);
       touching_[k] = out.touching;
@@ -609,13 +619,13 @@ std::vector<Simulation::SavedContact> Simulation::save_contacts() const {
       const double sign = a > b ? -1.0 : 1.0;   // saved from the lower id's side
       if (a > b) std::swap(a, b);
       out.push_back({a, b, sign * shear_[k], need_roll_ ? Vec3(sign * roll_[k]) : Vec3::Zero(),
-                     need_flags_ ? flags_[k] : (unsigned char)0});
+                     need_flags_ ? flags_[k] : (unsigned char)0, need_flags_ ? jkr_s_[k] : 0.0f});
     }
   for (std::size_t wi = 0; wi < wall_lists_.size(); ++wi) {
     const auto& L = wall_lists_[wi];
     for (std::size_t k = 0; k < L.particle.size(); ++k)
       if (L.shear[k].squaredNorm() > 0 || L.flags[k] || L.roll[k].squaredNorm() > 0)
-        out.push_back({particles.id[L.particle[k]], -1 - static_cast<Id>(wi), L.shear[k], L.roll[k], L.flags[k]});
+        out.push_back({particles.id[L.particle[k]], -1 - static_cast<Id>(wi), L.shear[k], L.roll[k], L.flags[k], 0.0f});
   }
   std::sort(out.begin(), out.end(), [](const SavedContact& p, const SavedContact& q) {
     return p.a != q.a ? p.a < q.a : p.b < q.b;
@@ -638,6 +648,7 @@ void Simulation::restore_contacts(const std::vector<SavedContact>& c) {
   std::fill(touching_.begin(), touching_.end(), 0);
   std::fill(roll_.begin(), roll_.end(), Vec3::Zero());
   std::fill(flags_.begin(), flags_.end(), 0);
+  std::fill(jkr_s_.begin(), jkr_s_.end(), 0.0f);
   for (auto& L : wall_lists_) {
     std::fill(L.shear.begin(), L.shear.end(), Vec3::Zero());
     std::fill(L.roll.begin(), L.roll.end(), Vec3::Zero());
@@ -665,7 +676,10 @@ void Simulation::restore_contacts(const std::vector<SavedContact>& c) {
         shear_[k] = sign * s.shear;
         touching_[k] = 1;
         if (need_roll_) roll_[k] = sign * s.roll;
-        if (need_flags_) flags_[k] = s.flags;
+        if (need_flags_) {
+          flags_[k] = s.flags;
+          jkr_s_[k] = s.jkr_s;
+        }
       }
   }
 }

@@ -102,6 +102,7 @@ class Simulation {
     Id a, b;             // a < b for pairs; b = -1 - wall index for wall contacts
     Vec3 shear, roll;
     unsigned char flags;
+    float jkr_s = 0;     // tracked sqrt(contact radius) of a JKR contact (cohesion_jkr.hpp), m^0.5
   };
   std::vector<SavedContact> save_contacts() const;
   void restore_contacts(const std::vector<SavedContact>& c);
@@ -141,6 +142,8 @@ class Simulation {
   CellGrid grid_;
   std::vector<Vec3> shear_, roll_;
   std::vector<unsigned char> flags_;
+  std::vector<float> jkr_s_;    // per pair: the JKR solve's warm start (with flags_; a float is
+                                // enough for a start and keeps the pair list small)
   std::vector<unsigned char> touching_;
   bool need_roll_ = false, need_flags_ = false;
   std::vector<WallContactList> wall_lists_;

@@ -86,15 +86,47 @@ struct CohesionJkr {
     return s * s;
   }
 
-  // Returns true when the adhesive contact is active, filling the normal result.
-  static bool normal(const ContactGeometry& g, const ContactLaw& L, unsigned char& flags, NormalResult& r) {
+  // The same root tracked from the last step's s (the contact's history): Halley steps on f(s)
+  // (cubic convergence; one division each), s <- s - 2 f f' / (2 f'^2 - f f''), f' = 4 s^3 - R c,
+  // f'' = 12 s^2. Accepted after the step whose correction |ds| <= 2e-4 s (Halley's error after a
+  // step is of order the cube of the one before: below 1e-11 relative then; the tests hold the
+  // tracked solve to the closed form within 1e-10); at most two steps, and only away from the end of the branch
+  // (4 s^3 >= 2 R c, where f' is not small); otherwise, or without a history (s = 0), the closed
+  // form. s (a float: it is only a start) is updated in place.
+  static double contact_radius_tracked(double delta, double R, double c, float& s) {
+    const double Rc = R * c;
+    if (s > 0) {
+      double t = s;
+      for (int it = 0; it < 2; ++it) {
+        const double t2 = t * t, t3 = t2 * t;
+        const double fp = 4.0 * t3 - Rc;
+        if (!(fp >= 0.5 * 4.0 * t3)) break;          // 4 t^3 < 2 R c: near the branch end
+        const double f = t3 * t - Rc * t - R * delta;
+        const double ds = 2.0 * f * fp / (2.0 * fp * fp - f * 12.0 * t2);
+        t -= ds;
+        if (std::abs(ds) <= 2e-4 * t) {
+          s = static_cast<float>(t);
+          return t * t;
+        }
+      }
+    }
+    const double a = contact_radius_closed(delta, R, c);
+    s = static_cast<float>(std::sqrt(a));
+    return a;
+  }
+
+  // Returns true when the adhesive contact is active, filling the normal result. s_hint: the
+  // contact's tracked sqrt(a) (may be null: closed form every step).
+  static bool normal(const ContactGeometry& g, const ContactLaw& L, unsigned char& flags, NormalResult& r,
+                     float* s_hint = nullptr) {
     if (g.delta >= 0) flags |= kEstablished;
     else if (!(flags & kEstablished) || -(g.delta * g.delta * g.delta) >= L.jkr_dc3 * g.R) {   // delta <= -delta_c
       flags &= static_cast<unsigned char>(~kEstablished);
+      if (s_hint) *s_hint = 0.0f;
       r = NormalResult{};
       return false;
     }
-    r.a = contact_radius_closed(g.delta, g.R, L.jkr_c);
+    r.a = s_hint ? contact_radius_tracked(g.delta, g.R, L.jkr_c, *s_hint) : contact_radius_closed(g.delta, g.R, L.jkr_c);
     r.f_elastic = 4.0 * L.E_star * r.a * r.a * r.a / (3.0 * g.R) - L.jkr_f * r.a * std::sqrt(r.a);
     r.S_n = 2.0 * L.E_star * r.a;
     r.friction_load = std::max(0.0, r.f_elastic + 2.0 * pull_off_force(g.R, L.gamma));

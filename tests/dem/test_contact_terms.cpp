@@ -205,3 +205,24 @@ TEST_CASE("inv_cbrt_positive agrees with 1/std::cbrt to 2e-15 over 35 decades", 
   REQUIRE(worst < 2e-15);
   REQUIRE(inv_cbrt_positive(0.125) == Approx(2.0).epsilon(1e-15));
 }
+
+TEST_CASE("JKR V2: the tracked contact-radius solve follows the closed form", "[dem][terms][jkr]") {
+  using J = terms::CohesionJkr;
+  const double R = 0.625e-3, E = 1.43e6, gamma = 0.25;
+  const double c = 2.0 * std::sqrt(pi * gamma / E);
+  const double dc = J::critical_overlap(R, gamma, E);
+  // a contact loaded and unloaded along a smooth path, with small and large steps, down to 0.99 dc
+  std::vector<double> path;
+  for (int k = 0; k <= 4000; ++k) path.push_back(-0.99 * dc + (30 * dc) * 0.5 * (1 - std::cos(2 * pi * k / 4000.0)));
+  for (double d : {5 * dc, -0.5 * dc, 40 * dc, 0.0, -0.98 * dc}) path.push_back(d);   // jumps: closed-form fall-back
+  float s = 0;
+  double worst = 0;
+  for (double d : path) {
+    const double a = J::contact_radius_tracked(d, R, c, s);
+    const double ref = J::contact_radius_closed(d, R, c);
+    worst = std::max(worst, std::abs(a - ref) / ref);
+    REQUIRE(s > 0);
+  }
+  INFO("worst relative difference " << worst);
+  REQUIRE(worst < 1e-10);
+}
