@@ -1,11 +1,31 @@
-# diagnosis: recordings, residuals and their location (issue #7). Pure data and statistics, no
-# DEM (DESIGN.md §2); the CSV reader comes from calibration/.
+# diagnosis: recordings, residuals and their location, candidate effects (issue #7). Recordings
+# and residuals are pure data and statistics; the effects change a trench set-up (DEM materials,
+# bonds, the track) and so depend on coupling/ (DESIGN.md §2). The CSV reader comes from
+# calibration/.
 find_package(Boost 1.74 REQUIRED)          # Boost.Math is header-only
+
+# Candidate effects: one file each (diagnosis/effects/<name>.cpp), listed here and in the
+# checked-in table effects_registry.cpp.
+set(DIAGNOSIS_EFFECTS
+  effects/stratification.cpp
+  effects/bond_spread.cpp
+  effects/hard_pan.cpp
+  effects/patch.cpp
+  effects/rolling_resistance.cpp
+  effects/adhesion.cpp
+  effects/recorded_speed.cpp)
 
 add_library(trench_diagnosis STATIC
   recording.cpp
-  residuals.cpp)
+  residuals.cpp
+  effects.cpp
+  effects_support.cpp
+  effects_registry.cpp
+  effects_synth.cpp
+  diagnose.cpp
+  ${DIAGNOSIS_EFFECTS})
 target_include_directories(trench_diagnosis PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trench_diagnosis PRIVATE trench_calibration Boost::headers)
+target_link_libraries(trench_diagnosis PUBLIC trench_coupling trench_dem
+  PRIVATE trench_calibration Boost::headers nlohmann_json::nlohmann_json)
 # toml++ (recording.cpp) is used header-only from /usr/include, as apps/case_reader.cpp uses it:
 # Debian's tomlplusplus::tomlplusplus target would switch to the compiled library instead.
