@@ -340,20 +340,25 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       Samples probe;
       SimResult probe_result;
       double a = 0, share = 0;
+      double probe_value = 0;   // the magnitude it was screened at
     };
     std::vector<Screened> ok;
     std::vector<const CandidateSpec*> keep;
     for (const CandidateSpec* c : pool) {
       std::map<std::string, double> fixed = c->fixed;
-      if (c->place && !c->place(located, fixed)) {
-        D.rejected.push_back({c->effect, "the located mismatches give it nothing to stand on (no region of its kind)", 0});
-        continue;
+      double probe = c->probe;
+      if (c->place) {
+        const std::string why = c->place(located, fixed, probe);
+        if (!why.empty()) {
+          D.rejected.push_back({c->effect, why, 0});
+          continue;
+        }
       }
       EffectSetting e{c->effect, fixed};
-      e.params[c->magnitude] = c->probe;
+      e.params[c->magnitude] = probe;
       std::vector<EffectSetting> with = current;
       with.push_back(e);
-      Screened s{c, fixed, {}, {}, 0, 0};
+      Screened s{c, fixed, {}, {}, 0, 0, probe};
       s.probe = ctx.run(with, &s.probe_result);
       const std::vector<char> mask = ctx.mask_of({&cur, &s.probe});
       double rs = 0, ss = 0, rr = 0;
@@ -373,7 +378,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       const double excess = std::max(rr - noise, 1e-12);
       s.a = ss > 0 ? rs / ss : 0;
       s.share = ss > 0 && rs > 0 ? std::min(1.0, rs * rs / ss / excess) : 0;
-      D.log.push_back("screen " + c->effect + " at " + c->magnitude + " = " + fmt(c->probe) + ": explains " +
+      D.log.push_back("screen " + c->effect + " at " + c->magnitude + " = " + fmt(probe) + ": explains " +
                       fmt(100 * s.share, 3) + " % of the excess residual (scale " + fmt(s.a, 3) + ")");
       if (s.a <= 0) {
         D.rejected.push_back({c->effect, "its change points away from the recording (first-order scale " + fmt(s.a, 3) + ")", s.share});
@@ -415,8 +420,8 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       };
       std::vector<Eval> seed;
       seed.push_back({c.none, cur, cur_result});
-      seed.push_back({c.probe, s.probe, s.probe_result});
-      const double p0 = std::clamp(c.none + s.a * (c.probe - c.none), c.lower, c.upper);
+      seed.push_back({s.probe_value, s.probe, s.probe_result});
+      const double p0 = std::clamp(c.none + s.a * (s.probe_value - c.none), c.lower, c.upper);
       const Fit1D F = fit_magnitude(ctx, current, c, s.fixed, std::move(seed), p0, cur, opt.max_fit_evaluations);
       const Eval& best = F.ev[F.best];
       const double sd = F.sd;

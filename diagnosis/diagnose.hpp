@@ -70,10 +70,11 @@ struct CandidateSpec {
   double probe = 0;                       // screening value
   double lower = 0, upper = 0;            // bounds of the magnitude
   std::map<std::string, double> fixed;    // other parameters
-  // Optional: sets `fixed` parameters from what was located (e.g. an along-track patch takes the
-  // travel range of the strongest force region). Returns false when the located mismatches give
-  // this candidate nothing to stand on (it is then rejected with that reason).
-  std::function<bool(const struct Located&, std::map<std::string, double>&)> place;
+  // Optional: sets `fixed` parameters (and may change the probe, e.g. to the side the residual
+  // lies on) from what was located (e.g. an along-track patch takes the travel range of the
+  // strongest force region). Returns "" when placed, else why the candidate does not apply here
+  // (it is then rejected with that reason).
+  std::function<std::string(const struct Located&, std::map<std::string, double>&, double& probe)> place;
 };
 
 struct Located {

@@ -109,14 +109,15 @@ std::vector<CandidateSpec> candidates() {
   c[1] = {"rolling", "higher rolling resistance", "factor", "-", 1, 1.5, 0.3, 4, {}, {}};
   c[2] = {"hard_pan", "a hard pan in the deep layer", "factor", "-", 1, 2, 0.2, 6, {}, {}};
   c[3] = {"patch", "an along-track patch", "factor", "-", 1, 1.3, 0.3, 3, {}, {}};
-  c[3].place = [](const Located& L, std::map<std::string, double>& fixed) {
+  c[3].place = [](const Located& L, std::map<std::string, double>& fixed, double& probe) {
     const Region* best = nullptr;
     for (const Region& r : L.force.regions)
       if (!best || std::abs(r.z) > std::abs(best->z)) best = &r;
-    if (!best) return false;
+    if (!best) return std::string("no draft region located");
     fixed["x0"] = best->from;
     fixed["x1"] = best->to;
-    return true;
+    probe = best->mean_residual > 0 ? 1.3 : 0.7;
+    return std::string();
   };
   return c;
 }
