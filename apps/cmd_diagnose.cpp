@@ -1,0 +1,186 @@
+#include "apps/cmd_diagnose.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "apps/cmd_scene.hpp"   // exit_code()
+#include "apps/cmd_trench.hpp"
+#include "apps/run_output.hpp"
+#include "apps/trench_case.hpp"
+#include "coupling/measurements.hpp"
+#include "dem/bonds.hpp"
+#include "dem/soil_bin.hpp"
+#include "diagnosis/candidates.hpp"
+#include "diagnosis/diagnose.hpp"
+#include "diagnosis/effects.hpp"
+#include "diagnosis/effects_synth.hpp"
+#include "diagnosis/recording.hpp"
+
+namespace fs = std::filesystem;
+
+namespace trench::apps {
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw cases::CaseError(path + ": cannot open");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// The simulated run as the diagnosis sees it: the trace as synthesize records it, the surface at
+// the recording's stations, the draft per layer.
+diagnosis::SimResult sim_result(const coupling::TrenchRun& run, const coupling::TrenchResults& res,
+                                const diagnosis::Recording& rec, const dem::SoilBinSpec& spec, double nominal) {
+  const diagnosis::Recording r = diagnosis::recording_from_trench(run, res, nominal, "model", "");
+  diagnosis::SimResult s;
+  s.force.x = r.force.x;
+  s.force.fx = r.force.fx;
+  s.force.fz = r.force.fz;
+  const auto& p = run.simulation().particles;
+  for (double sx : rec.conditions.stations) {
+    const coupling::Profile pr = coupling::surface_profile(p.x, p.radius, sx, run.profile_options());
+    diagnosis::StationProfile sp;
+    sp.station_x = sx;
+    sp.y = pr.y;
+    sp.z = pr.z;
+    s.profiles.push_back(std::move(sp));
+  }
+  for (const auto& [layer, f] : res.layer_force) {
+    const std::string name = layer >= 0 && layer < static_cast<int>(spec.layers.size()) ? spec.layers[layer].name
+                                                                                        : "layer " + std::to_string(layer);
+    s.layer_draft[name] = -f.x();
+  }
+  return s;
+}
+
+// fit.csv: the recording, the base model and the final model on the recording's samples.
+std::string fit_csv(const diagnosis::Recording& rec, const diagnosis::Diagnosis& d) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "kind,position_m,station_x_m,recorded,base,fitted\n";
+  const auto a = diagnosis::align_force(rec, d.base.force);
+  const auto b = diagnosis::align_force(rec, d.final_model.force);
+  for (std::size_t k = 0; k < a.size(); ++k)
+    os << "draft_N," << a.x[k] << ",," << a.fx_rec[k] << "," << a.fx_sim[k] << "," << b.fx_sim[k] << "\n";
+  const auto pa = diagnosis::align_profiles(rec, d.base.profiles);
+  const auto pb = diagnosis::align_profiles(rec, d.final_model.profiles);
+  for (std::size_t s = 0; s < pa.size(); ++s)
+    for (std::size_t k = 0; k < pa[s].y.size(); ++k)
+      os << "surface_m," << pa[s].y[k] << "," << pa[s].station_x << "," << pa[s].z_rec[k] << "," << pa[s].z_sim[k] << ","
+         << pb[s].z_sim[k] << "\n";
+  return os.str();
+}
+
+}  // namespace
+
+int run_diagnose(const DiagnoseOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (o.case_path.empty() || o.recording_dir.empty() || o.out_dir.empty())
+    throw std::invalid_argument("diagnose: --case, --recording and --out are required");
+  const diagnosis::Recording rec = diagnosis::load_recording(o.recording_dir);
+  cases::TrenchCase base;
+  cases::load_trench_case(o.case_path, base);
+  const std::string source = read_text(o.case_path);
+  if (o.threads > 0) base.spec.threads = o.threads;
+  if (!base.effects.empty())
+    throw std::invalid_argument(o.case_path + ": [[effects]]: the base case of a diagnosis must not switch effects on "
+                                "(they are what the diagnosis tries)");
+  for (const std::string& e : o.effects)
+    if (!diagnosis::find_effect(e))
+      throw std::invalid_argument("diagnose: --effects: unknown effect '" + e + "' (known: " + diagnosis::effect_names() + ")");
+  const double nominal = base.run.field_speed;
+  if (std::abs(nominal - rec.conditions.nominal_speed) > 1e-3 * nominal)
+    std::fprintf(stderr, "diagnose: warning: the case's speed %.4g m/s differs from the recording's nominal %.4g m/s\n", nominal,
+                 rec.conditions.nominal_speed);
+  if (std::abs(base.run.depth - rec.conditions.depth) > 1e-3)
+    std::fprintf(stderr, "diagnose: warning: the case's tool depth %.4g m differs from the recording's %.4g m\n", base.run.depth,
+                 rec.conditions.depth);
+
+  RunOutput out(o.out_dir);
+  // 1. the settled bin, once
+  fs::path bin_path = base.soil_bin_file;
+  if (bin_path.empty()) {
+    bin_path = out.file("soil_bin.bin");
+    dem::Simulation sim;
+    std::unique_ptr<dem::BondModel> bonds;
+    if (base.spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, base.spec.seed);
+    std::fprintf(stderr, "diagnose: building the soil bin once (%g x %g x %g m)\n", base.spec.length, base.spec.width,
+                 base.spec.depth);
+    const dem::SoilBinReport rep = dem::build_soil_bin(base.spec, sim, bonds.get(), {});
+    dem::save_soil_bin(bin_path.string(), sim, bonds.get(), base.spec);
+    std::fprintf(stderr, "diagnose: soil bin: %zu particles, %.1f s\n", rep.particles, rep.wall_seconds);
+  }
+  const fs::path bin_abs = fs::absolute(bin_path);
+
+  // 2. the simulator: one trench run per call, from the saved bin
+  int calls = 0;
+  diagnosis::Simulator simulate = [&](const std::vector<diagnosis::EffectSetting>& settings) {
+    TrenchJob job;
+    job.c = base;
+    job.c.soil_bin_file = bin_abs.string();
+    for (const auto& s : settings) job.c.effects.push_back(diagnosis::make_effect(s.name, s.params));
+    job.source = source;
+    char name[32];
+    std::snprintf(name, sizeof name, "run_%03d", calls++);
+    job.out_dir = (out.dir() / "runs" / name).string();
+    job.pictures = false;
+    diagnosis::SimResult result;
+    bool got = false;
+    job.on_finish = [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res, const nlohmann::json&) {
+      result = sim_result(run, res, rec, job.c.spec, nominal);
+      got = true;
+    };
+    std::string label;
+    for (const auto& s : settings) label += (label.empty() ? "" : " + ") + diagnosis::make_effect(s.name, s.params).text();
+    std::fprintf(stderr, "diagnose: simulation %d: %s\n", calls, label.empty() ? "base model" : label.c_str());
+    const int rc = run_trench_job(job);
+    if (rc != 0 || !got) throw std::runtime_error("diagnose: a candidate simulation did not complete (" + std::string(name) + ")");
+    return result;
+  };
+
+  diagnosis::CandidateOptions copt;
+  copt.tool_depth = base.run.depth;
+  for (const auto& L : base.spec.layers) copt.layer_bottoms.push_back(L.bottom);
+  copt.only = o.effects;
+  std::vector<std::string> skipped;
+  const auto candidates = diagnosis::default_candidates(rec, copt, &skipped);
+  for (const auto& s : skipped) std::fprintf(stderr, "diagnose: warning: effect '%s' has no candidate entry, skipped\n", s.c_str());
+  diagnosis::DiagnosisOptions dopt;
+  dopt.max_rounds = o.max_rounds;
+  const diagnosis::Diagnosis d = diagnosis::diagnose(rec, simulate, candidates, dopt);
+
+  write_file_atomic(out.file("diagnosis.json"), diagnosis::diagnosis_json(rec, d));
+  write_file_atomic(out.file("REPORT.md"), diagnosis::diagnosis_report_md(rec, d));
+  write_file_atomic(out.file("fit.csv"), fit_csv(rec, d));
+  out.commit();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "diagnose: %zu effect(s) accepted, %zu rejected; %d simulations, %.0f s; wrote %s\n", d.accepted.size(),
+               d.rejected.size(), d.simulations, secs, o.out_dir.c_str());
+  return 0;
+}
+
+void register_diagnose(CLI::App& app) {
+  auto o = std::make_shared<DiagnoseOptions>();
+  auto* sub = app.add_subcommand("diagnose",
+                                 "Locate where a simulation and a recording differ, name the missing physics, fit it "
+                                 "(writes OUT/diagnosis.json, OUT/REPORT.md)");
+  sub->add_option("--case", o->case_path, "base trench case (TOML)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--recording", o->recording_dir, "recording folder (recording.toml, force.csv, profiles.csv)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--out", o->out_dir, "output folder (committed when complete)")->required();
+  sub->add_option("--effects", o->effects, "candidate effects to consider (default: all registered)")->delimiter(',');
+  sub->add_option("--threads", o->threads, "override [soil_bin] threads")->check(CLI::Range(1, 256));
+  sub->add_option("--max-rounds", o->max_rounds, "rounds of screening and fitting")->check(CLI::Range(1, 10));
+  sub->callback([o] { exit_code() = run_diagnose(*o); });
+}
+
+}  // namespace trench::apps
