@@ -27,6 +27,7 @@
 #include "dem/bonds.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/soil_bin.hpp"
+#include "diagnosis/effects.hpp"
 #include "tool/mesh.hpp"
 #include "trench_embedded_cases.hpp"
 
@@ -127,6 +128,15 @@ json params_json(const cases::TrenchCase& c, const std::string& mesh_label, cons
   return j;
 }
 
+// One applied effect for summary.json: its name, parameters, description and what it changed.
+json effect_json(const diagnosis::AppliedEffect& a) {
+  json params = json::object(), changed = json::object();
+  for (const auto& p : a.effect.def->params) params[p.name] = a.effect[p.name];
+  for (const auto& [k, v] : a.report.numbers) changed[k] = num(v);
+  return {{"name", a.effect.name()}, {"text", a.effect.text()},        {"description", a.effect.def->description},
+          {"changes", a.effect.def->changes}, {"params", params}, {"result", changed}, {"notes", a.report.notes}};
+}
+
 }  // namespace
 
 void set_command_line(int argc, char** argv) {
@@ -134,18 +144,31 @@ void set_command_line(int argc, char** argv) {
 }
 
 int run_trench(const TrenchOptions& o) {
-  const auto t_wall0 = std::chrono::steady_clock::now();
-  cases::TrenchCase c;
-  std::string source;
+  TrenchJob job;
   if (!o.case_path.empty()) {
-    source = read_text(o.case_path);
-    cases::load_trench_case(o.case_path, c);
+    job.source = read_text(o.case_path);
+    cases::load_trench_case(o.case_path, job.c);
   } else {
-    source = embedded::trench_default_case;
-    cases::load_trench_case_text(source, "(embedded default case cases/trench_default.toml)", fs::current_path().string(), c);
+    job.source = embedded::trench_default_case;
+    cases::load_trench_case_text(job.source, "(embedded default case cases/trench_default.toml)", fs::current_path().string(),
+                                 job.c);
   }
-  if (!o.mesh_path.empty()) c.mesh = o.mesh_path;
-  if (o.threads > 0) c.spec.threads = o.threads;
+  if (!o.mesh_path.empty()) job.c.mesh = o.mesh_path;
+  if (o.threads > 0) job.c.spec.threads = o.threads;
+  job.out_dir = o.out_dir;
+  job.resume = o.resume;
+  job.pictures = o.pictures;
+  job.stop_after_steps = o.stop_after_steps;
+  return run_trench_job(job);
+}
+
+int run_trench_job(const TrenchJob& o) {
+  const auto t_wall0 = std::chrono::steady_clock::now();
+  cases::TrenchCase c = o.c;
+  const std::string& source = o.source;
+  if (o.resume && !c.effects.empty())
+    throw std::runtime_error("--resume: a run with [[effects]] cannot be resumed (its effects changed the materials of "
+                             "the saved state); run it again without --resume");
   const bool pictures = o.pictures && c.output.pictures;
   if (pictures) ensure_display();
 
@@ -219,8 +242,19 @@ int run_trench(const TrenchOptions& o) {
   }
   const int steel = sim.materials.find(spec.steel.name);
   if (steel < 0) throw std::runtime_error("the soil bin has no '" + spec.steel.name + "' material for the tool");
+  // the case's [[effects]] (diagnosis/effects.hpp), once the bin is ready and before the run
+  int tool_material = steel;
+  json effects_json = json::array();
+  if (!c.effects.empty()) {
+    diagnosis::TrenchSetup setup{sim, bonds.get(), spec, c.run, steel, steel};
+    for (const auto& a : diagnosis::apply_effects(c.effects, setup)) {
+      effects_json.push_back(effect_json(a));
+      std::fprintf(stderr, "run: effect %s applied\n", a.effect.text().c_str());
+    }
+    tool_material = setup.tool_material;
+  }
   coupling::TrenchBin bin{spec.length, spec.width, spec.depth};
-  coupling::TrenchRun run(sim, lm.mesh, steel, bin, c.run);
+  coupling::TrenchRun run(sim, lm.mesh, tool_material, bin, c.run);
   if (o.resume) run.restore_state(run_state);
 
   // schedule of pictures
@@ -424,6 +458,7 @@ int run_trench(const TrenchOptions& o) {
                 {"broken_by_separation", bonds ? bonds->broken_by_separation() : 0},
                 {"active", bonds ? bonds->active() : 0}};
   j["params"] = params_json(c, mesh_label, lm.report);
+  j["effects"] = effects_json;
   j["soil_bin"] = bin_json;
   j["simulation"] = simulation_summary(sim);
   j["pictures"] = png;
@@ -431,6 +466,7 @@ int run_trench(const TrenchOptions& o) {
   if (pics && fs::exists(work / "paraview"))
     for (const auto& e : fs::directory_iterator(work / "paraview"))
       if (e.path().extension() == ".pvd") j["paraview"].push_back("paraview/" + e.path().filename().string());
+  if (o.on_finish) o.on_finish(run, res, j);
   write_file_atomic(work / "case.toml", source);
   write_file_atomic(work / "summary.json", j.dump(2) + "\n");
   fs::remove(ckpt);

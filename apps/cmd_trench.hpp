@@ -1,6 +1,11 @@
 #pragma once
 #include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
+
+#include "apps/trench_case.hpp"
+#include "coupling/trench_run.hpp"
 
 namespace trench::apps {
 // `trench-simulation [run] [--case F.toml] [--mesh F.stl] [--out D] [--resume] [--threads N]
@@ -21,4 +26,21 @@ struct TrenchOptions {
 };
 // Returns 0 on success, 130 when interrupted (checkpoint written); throws on errors.
 int run_trench(const TrenchOptions& o);
+
+// What `run` does once the case is read and the options applied; shared by `run` and
+// `synthesize` (apps/cmd_synthesize.cpp). The case's [[effects]] are applied once the bin is
+// built or loaded, before the run, and listed in summary.json under "effects"; a run with
+// effects cannot be resumed.
+struct TrenchJob {
+  cases::TrenchCase c;                 // loaded, overrides applied
+  std::string source;                  // the case text, written as case.toml
+  std::string out_dir = "out/trench";
+  bool resume = false;
+  bool pictures = true;
+  long long stop_after_steps = 0;      // as TrenchOptions
+  // Called when the run is complete and measured, before its folder is written and committed,
+  // with the finished run, its results and the summary (as summary.json will hold it).
+  std::function<void(const coupling::TrenchRun&, const coupling::TrenchResults&, const nlohmann::json&)> on_finish;
+};
+int run_trench_job(const TrenchJob& job);
 }  // namespace trench::apps

@@ -10,6 +10,8 @@
 #include "apps/cmd_doe.hpp"
 #include "apps/cmd_lab.hpp"
 #include "apps/cmd_scene.hpp"
+#include "apps/cmd_diagnose.hpp"
+#include "apps/cmd_synthesize.hpp"
 #include "apps/cmd_trench.hpp"
 #if __has_include("apps/cmd_soil_bin.hpp")
 #include "apps/cmd_soil_bin.hpp"
@@ -34,6 +36,8 @@ int main(int argc, char** argv) {
   register_bench(app);
   register_doe(app);
   register_lab(app);
+  register_synthesize(app);
+  register_diagnose(app);
 #ifdef TRENCH_HAVE_SOIL_BIN_CMD
   register_soil_bin(app);
 #endif

@@ -93,6 +93,31 @@ void read_root(const toml::table& root, const std::string& file, TrenchCase& c) 
     o.log_every = r.positive("log_every", o.log_every);
     r.finish();
   }
+  if (const toml::array* ea = top.array_of_tables("effects")) {
+    int k = 0;
+    for (const auto& node : *ea) {
+      TableReader r(*node.as_table(), file, "effects." + std::to_string(k++));
+      const std::string name = r.string("name");
+      const diagnosis::EffectDef* d = diagnosis::find_effect(name);
+      if (!d) r.fail("name", "one of the registered effects: " + diagnosis::effect_names());
+      diagnosis::EffectValues given;
+      for (const auto& p : d->params) {
+        if (!r.has(p.name)) continue;
+        const double v = r.number(p.name);
+        const std::string bad = diagnosis::check_param_value(p, v);
+        if (!bad.empty()) r.fail(p.name, bad);
+        given[p.name] = v;
+      }
+      r.finish();   // any other key: "unknown key"
+      if (d->check) {
+        diagnosis::EffectValues all = given;
+        for (const auto& p : d->params) all.emplace(p.name, p.def);
+        const auto [key, expected] = d->check(all);
+        if (!key.empty()) r.fail(key, expected + (r.has(key) ? "" : " (the default applies)"));
+      }
+      c.effects.push_back(diagnosis::make_effect(name, given));
+    }
+  }
   top.finish();
 }
 

@@ -22,12 +22,17 @@
 //   pictures = true  snapshot_times = []  (s after the tool starts; empty = data-zone start,
 //   middle and end)  paraview_interval = 0.05 (s; 0 = start and end only)  image_width = 1600
 //   image_height = 900  log_every = 10 (s between plain log lines off a terminal)
+//   [[effects]]           # candidate effects of the mismatch diagnosis (diagnosis/effects.hpp),
+//   name = "hard_pan"     # any number, applied once the bin is ready, before the run, in the
+//   top = 0.12            # effects' own order; every other key is one of the effect's parameters
+//   bottom = 0.18         # (unknown keys and values outside the bounds are errors)
 #include <string>
 #include <vector>
 
 #include "apps/case_reader.hpp"
 #include "coupling/trench_run.hpp"
 #include "dem/soil_bin.hpp"
+#include "diagnosis/effects.hpp"
 
 namespace trench::cases {
 
@@ -48,6 +53,7 @@ struct TrenchCase {
   double mesh_scale = 1.0;
   coupling::TrenchRunParams run;
   TrenchOutputSpec output;
+  std::vector<diagnosis::Effect> effects;   // [[effects]], in the order listed
 };
 
 // From a file.

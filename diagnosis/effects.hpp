@@ -41,7 +41,10 @@
 // dem::mix_interactions mixes two layers (dem/soil_bin.hpp): surface energy and bond stiffnesses
 // by the geometric mean (sqrt f), friction and rolling friction by the arithmetic mean
 // ((1 + f)/2), bond strengths by the weaker (min(f, 1)). Rows with the walls' and the tool's
-// material are copied unchanged. Every pair of materials keeps an interaction
+// material are copied unchanged. Bond factors act only where the bin has a BondModel (without
+// one the table's bond constants stay: they would only tighten the time-step limits of bonds
+// that do not exist); where stiffer bonds need a smaller time step, dt is lowered to 0.9 x the
+// allowed fraction of the stable step and the effect's report says so. Every pair of materials keeps an interaction
 // (dem::MaterialTable::check_complete), and the simulation is re-prepared (capture/restore: the
 // neighbour list and contact history follow the particles by id).
 //

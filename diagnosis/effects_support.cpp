@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "dem/bonds.hpp"
+#include "dem/timestep.hpp"
 
 namespace diagnosis::effects {
 
@@ -49,7 +50,9 @@ int add_material_copy(dem::MaterialTable& t, int src, const std::string& name) {
 }
 
 ReclassResult reclass_particles(TrenchSetup& s, const std::string& tag, const std::vector<int>& cls,
-                                const std::vector<ParamScale>& scales) {
+                                std::vector<ParamScale> scales, EffectReport* report) {
+  if (!s.bonds)
+    for (auto& f : scales) f.bond_strength = f.bond_stiffness = 1;   // no bonds: the table's bond constants stay
   dem::Simulation& sim = s.sim;
   dem::MaterialTable& T = sim.materials;
   dem::ParticleStore& P = sim.particles;
@@ -103,7 +106,7 @@ ReclassResult reclass_particles(TrenchSetup& s, const std::string& tag, const st
     c.tau_max *= f.bond_strength;
     return true;
   });
-  reprepare(sim);
+  reprepare(sim, report);
   return r;
 }
 
@@ -163,7 +166,21 @@ std::size_t edit_bonds(TrenchSetup& s, const std::function<bool(const BondView&,
   return n;
 }
 
-void reprepare(dem::Simulation& sim) {
+void reprepare(dem::Simulation& sim, EffectReport* report) {
+  if (sim.particles.size() > 0 && !sim.params.force_time_step) {
+    const dem::TimeStepReport ts = dem::compute_time_step_report(sim.particles, sim.materials, sim.walls, sim.params.dt,
+                                                                 sim.params.max_impact_velocity);
+    if (ts.stable > 0 && sim.params.dt > sim.params.time_step_fraction * ts.stable) {
+      const double dt = 0.9 * sim.params.time_step_fraction * ts.stable;
+      if (report) {
+        report->add("dt_before_s", sim.params.dt);
+        report->add("dt_s", dt);
+        report->notes.push_back("time step lowered to 0.9 x " + std::to_string(sim.params.time_step_fraction) +
+                                " x the stable step, limited by " + ts.limiting);
+      }
+      sim.params.dt = dt;
+    }
+  }
   if (!sim.initialized()) return;   // initialize() will check the set-up
   dem::Simulation::State st = sim.capture();
   sim.restore(std::move(st));

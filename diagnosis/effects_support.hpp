@@ -48,9 +48,12 @@ struct ReclassResult {
 // its current material named "<material>/<tag>" (with "#k" when there are several classes).
 // Soil-soil entries get the class factors (mixed between classes or with unchanged particles),
 // rows with the walls' and the tool's material are copied unchanged; bonds of reclassed particles
-// get the mixed factors on their strengths and stiffnesses. Re-prepares the simulation.
+// get the mixed factors on their strengths and stiffnesses. Without a BondModel (an unbonded bin)
+// the bond factors are ignored: the table's bond constants stay as they are (they would only
+// change the time-step limits of bonds that do not exist). Re-prepares the simulation (and the
+// time step, see reprepare) with `report`.
 ReclassResult reclass_particles(TrenchSetup& s, const std::string& tag, const std::vector<int>& cls,
-                                const std::vector<ParamScale>& scales);
+                                std::vector<ParamScale> scales, EffectReport* report = nullptr);
 
 // One bond as seen by edit_bonds.
 struct BondView {
@@ -65,8 +68,11 @@ struct BondView {
 std::size_t edit_bonds(TrenchSetup& s, const std::function<bool(const BondView&, dem::terms::BondCoeffs&)>& edit);
 
 // After the materials or the particles' material indices changed: re-prepare an initialised
-// simulation (capture/restore: time-step check, JKR reach, neighbour list by ids).
-void reprepare(dem::Simulation& sim);
+// simulation (capture/restore: time-step check, JKR reach, neighbour list by ids). When the new
+// table needs a smaller step (stiffer bonds: dem/timestep.hpp's limits) than sim.params.dt within
+// time_step_fraction, dt is lowered to 0.9 x time_step_fraction x the stable step (the rule of
+// dem::setup_soil_bin) and the report (when given) says so ("dt_before_s", "dt_s" and a note).
+void reprepare(dem::Simulation& sim, EffectReport* report = nullptr);
 
 // Depth below the original surface of particle i's centre (z = 0 is the surface, DESIGN.md §5).
 double depth_of(const dem::Simulation& sim, std::size_t i);

@@ -57,7 +57,7 @@ EffectDef adhesion_effect() {
     if (gamma > soil_gamma_max)
       rep.notes.push_back("surface energy above the soil's largest soil-soil value: the tool's adhesion reach is the "
                           "simulation's adhesion margin set by the particle pairs");
-    effects::reprepare(s.sim);
+    effects::reprepare(s.sim, &rep);
     return rep;
   };
   return d;

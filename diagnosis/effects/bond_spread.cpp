@@ -68,7 +68,7 @@ EffectDef bond_spread_effect() {
     for (std::size_t i : by_id) cls[i] = std::min(kClasses - 1, static_cast<int>(kClasses * effects::uniform53(rng())));
     std::vector<effects::ParamScale> scales(kClasses);
     for (int k = 0; k < kClasses; ++k) scales[k].surface_energy = 1 + spread * (2 * (k + 0.5) / kClasses - 1);
-    const auto r = effects::reclass_particles(s, "bond_spread", cls, scales);
+    const auto r = effects::reclass_particles(s, "bond_spread", cls, scales, &rep);
     rep.add("particles", static_cast<double>(r.particles));
     rep.add("materials_added", static_cast<double>(r.materials_added));
     rep.notes.push_back("no bonds: the spread acts on the JKR surface energy (8 classes)");

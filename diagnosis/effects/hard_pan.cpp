@@ -3,11 +3,13 @@
 // surface (d = -z, DESIGN.md §5) get region materials (diagnosis/effects.hpp, REGIONS) with
 //   JKR surface energy   x strength_factor   (acts with and without bonds)
 //   static friction      x friction_factor   (acts with and without bonds)
-//   bond strengths       x strength_factor   (sigma_max, tau_max: table and every bond inside)
-//   bond stiffnesses     x stiffness_factor  (S_n, S_t: table and every bond inside)
+//   bond strengths       x strength_factor   (with bonds: sigma_max, tau_max, table and every bond inside)
+//   bond stiffnesses     x stiffness_factor  (with bonds: S_n, S_t, table and every bond inside)
 // mixed for the pairs across the band's edges; rows with the walls and the tool unchanged.
-// Without bonds the stiffness factor has nothing to act on (particle elastic constants stay, so
-// the time step is unchanged); the report says so.
+// Without bonds (no BondModel) the table's bond constants stay: the stiffness factor has nothing
+// to act on (particle elastic constants stay, so the time step is unchanged); the report says
+// so. With bonds, stiffer bonds may need a smaller time step: dt is then lowered
+// (effects_support.hpp, reprepare) and the report gives the new dt.
 #include "diagnosis/effects.hpp"
 #include "diagnosis/effects_support.hpp"
 
@@ -45,13 +47,13 @@ EffectDef hard_pan_effect() {
     f.bond_strength = v.at("strength_factor");
     f.static_friction = v.at("friction_factor");
     f.bond_stiffness = v.at("stiffness_factor");
-    const auto r = effects::reclass_particles(s, "hard_pan", cls, {f});
-    if (r.particles == 0) throw EffectError("no particle centre lies at a depth in [top, bottom)");
     EffectReport rep;
+    const auto r = effects::reclass_particles(s, "hard_pan", cls, {f}, &rep);
+    if (r.particles == 0) throw EffectError("no particle centre lies at a depth in [top, bottom)");
     rep.add("particles", static_cast<double>(r.particles));
     rep.add("materials_added", static_cast<double>(r.materials_added));
     rep.add("bonds_scaled", static_cast<double>(r.bonds_scaled));
-    if (!s.bonds) rep.notes.push_back("no bonds: stiffness_factor has no effect; surface energy and friction scaled");
+    if (!s.bonds) rep.notes.push_back("no bonds: surface energy and friction scaled; stiffness_factor and the bond strengths have nothing to act on");
     return rep;
   };
   return d;

@@ -3,8 +3,8 @@
 // original surface get region materials (diagnosis/effects.hpp, REGIONS) with
 //   JKR surface energy   x strength_factor   (acts with and without bonds)
 //   static friction      x friction_factor   (acts with and without bonds)
-//   bond strengths       x strength_factor   (table and every bond inside)
-//   bond stiffnesses     x stiffness_factor  (table and every bond inside)
+//   bond strengths       x strength_factor   (with bonds: table and every bond inside)
+//   bond stiffnesses     x stiffness_factor  (with bonds: table and every bond inside)
 // mixed for pairs across the patch's edges; rows with the walls and the tool unchanged. Factors
 // below 1 make the patch weaker. The full width of the bin is affected.
 #include "diagnosis/effects.hpp"
@@ -46,13 +46,13 @@ EffectDef patch_effect() {
     f.bond_strength = v.at("strength_factor");
     f.static_friction = v.at("friction_factor");
     f.bond_stiffness = v.at("stiffness_factor");
-    const auto r = effects::reclass_particles(s, "patch", cls, {f});
-    if (r.particles == 0) throw EffectError("no particle centre lies in the patch (x in [x0, x1), depth < depth)");
     EffectReport rep;
+    const auto r = effects::reclass_particles(s, "patch", cls, {f}, &rep);
+    if (r.particles == 0) throw EffectError("no particle centre lies in the patch (x in [x0, x1), depth < depth)");
     rep.add("particles", static_cast<double>(r.particles));
     rep.add("materials_added", static_cast<double>(r.materials_added));
     rep.add("bonds_scaled", static_cast<double>(r.bonds_scaled));
-    if (!s.bonds) rep.notes.push_back("no bonds: stiffness_factor has no effect; surface energy and friction scaled");
+    if (!s.bonds) rep.notes.push_back("no bonds: surface energy and friction scaled; stiffness_factor and the bond strengths have nothing to act on");
     return rep;
   };
   return d;

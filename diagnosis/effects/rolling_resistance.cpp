@@ -32,7 +32,7 @@ EffectDef rolling_resistance_effect() {
       }
     EffectReport rep;
     rep.add("entries", rows);
-    effects::reprepare(s.sim);
+    effects::reprepare(s.sim, &rep);
     return rep;
   };
   return d;

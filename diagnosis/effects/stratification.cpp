@@ -4,7 +4,7 @@
 // so contrast = 0 is the homogeneous model (every layer the thickness-weighted mean), 1 the case's
 // layers unchanged, > 1 a stronger contrast than the case's. Parameters: soil-soil surface energy,
 // static friction, rolling friction and the four Bonding V2 constants (S_n, S_t, sigma_max,
-// tau_max), and soil-steel surface energy, static friction and rolling friction; a value that
+// tau_max; with bonds only), and soil-steel surface energy, static friction and rolling friction; a value that
 // would fall below zero is clamped to 0 (bond constants to 1 % of their mean, they must stay
 // > 0). Given cross-layer entries ([[soil_bin.cross_layers]]) are blended toward the soil-soil
 // mean the same way; the other cross-layer pairs follow the mixing rule of the blended layers.
@@ -87,7 +87,7 @@ EffectDef stratification_effect() {
       p.surface_energy = blend(p.surface_energy, mss.surface_energy, 0);
       p.static_friction = blend(p.static_friction, mss.static_friction, 0);
       p.rolling_friction = blend(p.rolling_friction, mss.rolling_friction, 0);
-      if (p.bond.enabled) {
+      if (p.bond.enabled && s.bonds) {   // without bonds the table's bond constants stay
         p.bond.normal_stiffness = blend(p.bond.normal_stiffness, mss.bond.normal_stiffness, 0.01 * mss.bond.normal_stiffness);
         p.bond.shear_stiffness = blend(p.bond.shear_stiffness, mss.bond.shear_stiffness, 0.01 * mss.bond.shear_stiffness);
         p.bond.normal_strength = blend(p.bond.normal_strength, mss.bond.normal_strength, 0.01 * mss.bond.normal_strength);
@@ -123,8 +123,8 @@ EffectDef stratification_effect() {
       c.tau_max *= ratio(n.shear_strength, o.shear_strength);
       return true;
     });
-    effects::reprepare(s.sim);
     EffectReport rep;
+    effects::reprepare(s.sim, &rep);
     for (const auto& L : sp.layers) {
       rep.add(L.name + ".surface_energy_J_m2", L.soil_soil.surface_energy);
       rep.add(L.name + ".static_friction", L.soil_soil.static_friction);

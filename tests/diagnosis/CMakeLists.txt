@@ -7,3 +7,11 @@ trench_add_test(test_diagnosis
   LIBS trench_diagnosis
   LABELS diagnosis)
 
+# [[effects]] in trench cases and `synthesize` end to end (a tiny trench run, no pictures): they
+# need the run command's library, which is built with VTK only.
+if(TARGET trench_apps_trench AND TARGET trench_viz)
+  trench_add_test(test_diagnosis_synthesize
+    SOURCES test_synthesize.cpp
+    LIBS trench_apps_trench trench_viz trench_diagnosis
+    LABELS diagnosis)
+endif()
