@@ -105,27 +105,30 @@ int run_diagnose(const DiagnoseOptions& o) {
                  rec.conditions.depth);
 
   RunOutput out(o.out_dir);
-  // 1. the settled bin, once
+  // 1. the settled bin, once (and a second one of another seed for the replicate)
+  auto build_bin = [&](dem::SoilBinSpec spec, const fs::path& path, const char* what) {
+    dem::Simulation sim;
+    std::unique_ptr<dem::BondModel> bonds;
+    if (spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, spec.seed);
+    std::fprintf(stderr, "diagnose: building the %s soil bin (%g x %g x %g m, seed %llu)\n", what, spec.length, spec.width,
+                 spec.depth, static_cast<unsigned long long>(spec.seed));
+    const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds.get(), {});
+    dem::save_soil_bin(path.string(), sim, bonds.get(), spec);
+    std::fprintf(stderr, "diagnose: %s soil bin: %zu particles, %.1f s\n", what, rep.particles, rep.wall_seconds);
+  };
   fs::path bin_path = base.soil_bin_file;
   if (bin_path.empty()) {
     bin_path = out.file("soil_bin.bin");
-    dem::Simulation sim;
-    std::unique_ptr<dem::BondModel> bonds;
-    if (base.spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, base.spec.seed);
-    std::fprintf(stderr, "diagnose: building the soil bin once (%g x %g x %g m)\n", base.spec.length, base.spec.width,
-                 base.spec.depth);
-    const dem::SoilBinReport rep = dem::build_soil_bin(base.spec, sim, bonds.get(), {});
-    dem::save_soil_bin(bin_path.string(), sim, bonds.get(), base.spec);
-    std::fprintf(stderr, "diagnose: soil bin: %zu particles, %.1f s\n", rep.particles, rep.wall_seconds);
+    build_bin(base.spec, bin_path, "base");
   }
   const fs::path bin_abs = fs::absolute(bin_path);
 
-  // 2. the simulator: one trench run per call, from the saved bin
+  // 2. the simulator: one trench run per call, from a saved bin
   int calls = 0;
-  diagnosis::Simulator simulate = [&](const std::vector<diagnosis::EffectSetting>& settings) {
+  auto run_from = [&](const std::vector<diagnosis::EffectSetting>& settings, const fs::path& bin, const std::string& what) {
     TrenchJob job;
     job.c = base;
-    job.c.soil_bin_file = bin_abs.string();
+    job.c.soil_bin_file = bin.string();
     for (const auto& s : settings) job.c.effects.push_back(diagnosis::make_effect(s.name, s.params));
     job.source = source;
     char name[32];
@@ -138,23 +141,44 @@ int run_diagnose(const DiagnoseOptions& o) {
       result = sim_result(run, res, rec, job.c.spec, nominal);
       got = true;
     };
-    std::string label;
+    std::string label = what;
     for (const auto& s : settings) label += (label.empty() ? "" : " + ") + diagnosis::make_effect(s.name, s.params).text();
     std::fprintf(stderr, "diagnose: simulation %d: %s\n", calls, label.empty() ? "base model" : label.c_str());
     const int rc = run_trench_job(job);
     if (rc != 0 || !got) throw std::runtime_error("diagnose: a candidate simulation did not complete (" + std::string(name) + ")");
     return result;
   };
+  diagnosis::Simulator simulate = [&](const std::vector<diagnosis::EffectSetting>& settings) {
+    return run_from(settings, bin_abs, "");
+  };
+
+  // 3. the replicate: the base model on a bin of another seed, for the noise of the comparison
+  diagnosis::SimResult replicate;
+  double replicate_seconds = 0;
+  if (o.replicate) {
+    const auto r0 = std::chrono::steady_clock::now();
+    dem::SoilBinSpec rs = base.spec;
+    rs.seed = base.spec.seed + kReplicateSeedOffset;
+    const fs::path rep_bin = fs::absolute(out.file("soil_bin_replicate.bin"));
+    build_bin(rs, rep_bin, "replicate");
+    replicate = run_from({}, rep_bin, "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")");
+    replicate_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+  }
 
   diagnosis::CandidateOptions copt;
   copt.tool_depth = base.run.depth;
   for (const auto& L : base.spec.layers) copt.layer_bottoms.push_back(L.bottom);
   copt.only = o.effects;
+  copt.bonds = base.spec.form_bonds;
   std::vector<std::string> skipped;
   const auto candidates = diagnosis::default_candidates(rec, copt, &skipped);
   for (const auto& s : skipped) std::fprintf(stderr, "diagnose: warning: effect '%s' has no candidate entry, skipped\n", s.c_str());
   diagnosis::DiagnosisOptions dopt;
   dopt.max_rounds = o.max_rounds;
+  if (o.replicate) {
+    dopt.replicate = &replicate;
+    dopt.replicate_seconds = replicate_seconds;
+  }
   const diagnosis::Diagnosis d = diagnosis::diagnose(rec, simulate, candidates, dopt);
 
   write_file_atomic(out.file("diagnosis.json"), diagnosis::diagnosis_json(rec, d));
@@ -180,6 +204,9 @@ void register_diagnose(CLI::App& app) {
   sub->add_option("--effects", o->effects, "candidate effects to consider (default: all registered)")->delimiter(',');
   sub->add_option("--threads", o->threads, "override [soil_bin] threads")->check(CLI::Range(1, 256));
   sub->add_option("--max-rounds", o->max_rounds, "rounds of screening and fitting")->check(CLI::Range(1, 10));
+  sub->add_flag("!--no-replicate", o->replicate,
+                "estimate the noise from the base residual itself instead of from a replicate of the base model on a "
+                "bin of another seed (saves a bin and a run; the residual's own estimate is poor for DEM drafts)");
   sub->callback([o] { exit_code() = run_diagnose(*o); });
 }
 

@@ -10,7 +10,10 @@ namespace trench::apps {
 // soil_bin_file) and saved in OUT/soil_bin.bin; every candidate simulation loads it, so the
 // differences between runs come from the effects. Writes OUT/diagnosis.json, OUT/REPORT.md,
 // OUT/fit.csv (recording, base and fitted model along travel and across the stations) and each
-// simulation's run folder under OUT/runs/.
+// simulation's run folder under OUT/runs/. Unless --no-replicate, a second bin of seed
+// base + kReplicateSeedOffset (OUT/soil_bin_replicate.bin; synthesize uses base + 1000 + S, so
+// the two never share a seed) carries one more run of the base model: the difference of the two
+// realizations is the null against which mismatches are judged (DiagnosisOptions::replicate).
 void register_diagnose(CLI::App& app);
 
 struct DiagnoseOptions {
@@ -18,6 +21,8 @@ struct DiagnoseOptions {
   std::vector<std::string> effects;   // candidates to consider (empty: every registered effect)
   int threads = 0;
   int max_rounds = 4;
+  bool replicate = true;
 };
+constexpr unsigned kReplicateSeedOffset = 500;
 int run_diagnose(const DiagnoseOptions& o);
 }  // namespace trench::apps

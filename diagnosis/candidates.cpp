@@ -99,7 +99,14 @@ std::vector<CandidateSpec> default_candidates(const Recording& rec, const Candid
     };
     add(c);
   }
-  add({"bond_spread", "a spread of bond strength", "spread", "", 0, 0.5, 0, 0, {{"seed", 1.0}}, {}});
+  {
+    CandidateSpec c{"bond_spread", "a spread of bond strength", "spread", "", 0, 0.5, 0, 0, {{"seed", 1.0}}, {}};
+    if (!opt.bonds)
+      c.place = [](const Located&, std::map<std::string, double>&, double&) {
+        return std::string("the base case forms no bonds, so a spread of their strength has nothing to act on");
+      };
+    add(c);
+  }
   return out;
 }
 

@@ -29,6 +29,8 @@ struct CandidateOptions {
   double tool_depth = 0.18;                    // m
   std::vector<double> layer_bottoms;           // m below the surface, top-down (the case's layers)
   std::vector<std::string> only;               // restrict to these effects (empty: all)
+  bool bonds = true;                           // the base case forms bonds (else bond_spread, which acts
+                                               // on bonds only, is rejected without a simulation)
 };
 
 std::vector<CandidateSpec> default_candidates(const Recording& rec, const CandidateOptions& opt,

@@ -150,10 +150,19 @@ double station_scatter_sd(const std::vector<AlignedProfile>& ps) {
   return 1.4826 * med(dev) * std::sqrt(S / (S - 1));
 }
 
-Located locate(const Recording& rec, const SimResult& r, double sigma_point, const LocateOptions& o) {
+// force_noise: the draft residual's noise when it is known (from a replicate), else null and
+// estimated from the residual.
+Located locate(const Recording& rec, const SimResult& r, double sigma_point, const NoiseEstimate* force_noise,
+               const LocateOptions& o) {
   Located L;
   const AlignedForce a = align_force(rec, r.force);
-  L.force = locate_force_regions(rec, a, ForceComponent::fx, o);
+  if (force_noise) {
+    std::vector<double> res(a.size());
+    for (std::size_t i = 0; i < a.size(); ++i) res[i] = a.fx_rec[i] - a.fx_sim[i];
+    L.force = locate_regions(a.x, res, a.fx_sim, {}, *force_noise, o);
+  } else {
+    L.force = locate_force_regions(rec, a, ForceComponent::fx, o);
+  }
   const std::vector<AlignedProfile> ps = align_profiles(rec, r.profiles);
   const MeanProfileResidual m = mean_profile_residual(ps);
   if (m.y.size() >= 8) {
@@ -285,9 +294,17 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       ctx.z_rec.push_back(z);
       ctx.point_station.push_back(static_cast<int>(s));
     }
-  const NoiseEstimate nf = force_residual_noise(rec, ctx.base_force, ForceComponent::fx);
+  const NoiseEstimate nf = opt.replicate ? force_noise_from_replicate(rec, ctx.base_force,
+                                                                      align_force(rec, opt.replicate->force),
+                                                                      ForceComponent::fx)
+                                         : force_residual_noise(rec, ctx.base_force, ForceComponent::fx);
+  D.noise_from_replicate = opt.replicate != nullptr;
   ctx.sigma_f = nf.sigma;
-  ctx.rho_f = nf.rho_upper();
+  // the F tests' effective sample size uses the point estimate of the correlation (locating uses
+  // its upper bound): the held-out test must pass as well, which keeps false acceptances rare
+  // (measured on the no-effect recordings), while the upper bound would leave a 0.2 m data zone
+  // with n_eff < 2 and no test at all
+  ctx.rho_f = nf.rho;
   // one profile point's noise: the scatter between stations (station_scatter_sd); with a single
   // station, the recording's stated noise, else the difference-based estimate along y
   const MeanProfileResidual mp = mean_profile_residual(bp);
@@ -295,10 +312,27 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
   if (!std::isfinite(sp) && mp.y.size() >= 8) sp = profile_residual_noise(rec, mp).sigma;
   if (!std::isfinite(sp)) sp = rec.conditions.noise_profile.value_or(0.005);
   if (rec.conditions.noise_profile) sp = std::max(sp, *rec.conditions.noise_profile);
+  if (opt.replicate) {
+    // one point's null scatter: the RMS of replicate - base over the stations' points, with the
+    // recording's measurement noise in quadrature
+    double s2 = 0;
+    std::size_t cnt = 0;
+    const std::vector<AlignedProfile> rp = align_profiles(rec, opt.replicate->profiles);
+    for (std::size_t s = 0; s < bp.size() && s < rp.size(); ++s)
+      for (std::size_t k = 0; k < bp[s].z_sim.size() && k < rp[s].z_sim.size(); ++k) {
+        const double d = rp[s].z_sim[k] - bp[s].z_sim[k];
+        if (std::isfinite(d)) { s2 += d * d; ++cnt; }
+      }
+    if (cnt >= 8) {
+      const double m = rec.conditions.noise_profile.value_or(0.0);
+      sp = std::max(sp, std::sqrt(s2 / static_cast<double>(cnt) + m * m));
+    }
+  }
   ctx.sigma_p = std::max(sp, 1e-6);
-  ctx.rho_p = mp.y.size() >= 8 ? estimate_noise(mp.residual).rho_upper() : 0.0;
+  ctx.rho_p = mp.y.size() >= 8 ? estimate_noise(mp.residual).rho : 0.0;
   D.sigma_force = ctx.sigma_f;
   D.sigma_profile = ctx.sigma_p;
+  D.rho_force = ctx.rho_f;
   // halves
   const FitHeldOutSplit split = split_fit_heldout(rec, opt.travel_blocks);
   {
@@ -317,10 +351,12 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
     }
   }
   D.fit_before = summarize(rec, D.base, ctx, cur);
-  D.located_base = locate(rec, D.base, ctx.sigma_p, opt.locate);
+  D.located_base = locate(rec, D.base, ctx.sigma_p, opt.replicate ? &nf : nullptr, opt.locate);
   D.log.push_back("base: chi2 " + fmt(D.fit_before.chi2, 5) + ", draft residual RMS " + fmt(D.fit_before.rms_fx) +
                   " N, profile residual RMS " + fmt(1e3 * D.fit_before.rms_profile) + " mm; noise sd " +
-                  fmt(ctx.sigma_f) + " N (rho " + fmt(ctx.rho_f, 2) + "), " + fmt(1e3 * ctx.sigma_p) + " mm");
+                  fmt(ctx.sigma_f) + " N (rho " + fmt(ctx.rho_f, 2) + "), " + fmt(1e3 * ctx.sigma_p) + " mm" +
+                  (opt.replicate ? " (from a replicate of the base model on a bin of another seed)"
+                                 : " (from the base residual itself)"));
 
   std::vector<const CandidateSpec*> pool;
   for (const CandidateSpec& c : candidates) pool.push_back(&c);
@@ -516,12 +552,12 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       D.log.push_back("round " + std::to_string(round + 1) + ": nothing accepted; stop");
       break;
     }
-    located = locate(rec, cur_result, ctx.sigma_p, opt.locate);
+    located = locate(rec, cur_result, ctx.sigma_p, opt.replicate ? &nf : nullptr, opt.locate);
   }
   D.final_model = cur_result;
   D.fit_after = summarize(rec, cur_result, ctx, cur);
-  D.simulations = ctx.simulations;
-  D.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  D.simulations = ctx.simulations + (opt.replicate ? 1 : 0);   // the replicate counts
+  D.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + opt.replicate_seconds;
   return D;
 }
 
@@ -585,7 +621,10 @@ std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
   j["rejected_effects"] = rej;
   j["fit_before"] = fit_json(d.fit_before);
   j["fit_after"] = fit_json(d.fit_after);
-  j["noise"] = {{"draft_sd_N", d.sigma_force}, {"profile_sd_mm", 1e3 * d.sigma_profile}};
+  j["noise"] = {{"draft_sd_N", d.sigma_force},
+                {"draft_rho", d.rho_force},
+                {"profile_sd_mm", 1e3 * d.sigma_profile},
+                {"estimated_from", d.noise_from_replicate ? "replicate" : "residual"}};
   j["simulations"] = d.simulations;
   j["seconds"] = d.seconds;
   j["log"] = d.log;
@@ -598,7 +637,9 @@ std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
   os << "## Where the simulation disagrees\n\n";
   if (d.located_base.force.regions.empty() && d.located_base.profile.regions.empty())
     os << "Nowhere significant: the base model's draft and profiles agree with the recording within its noise "
-       << "(draft sd " << fmt(d.sigma_force) << " N, profile sd " << fmt(1e3 * d.sigma_profile) << " mm).\n";
+       << "(draft sd " << fmt(d.sigma_force) << " N, profile sd " << fmt(1e3 * d.sigma_profile) << " mm"
+       << (d.noise_from_replicate ? ", the scatter between two soil bins of the base model plus measurement noise" : "")
+       << ").\n";
   for (const Region& r : d.located_base.force.regions)
     os << "- The draft force is " << fmt(std::abs(r.relative_percent()), 3) << " % " << (r.mean_residual > 0 ? "higher" : "lower")
        << " in the recording than in the model between x = " << fmt(r.from) << " and " << fmt(r.to) << " m ("

@@ -22,7 +22,7 @@
 //     the chi-square parabola at the optimum: sd = sqrt(2 / chi2''), inflated by
 //     sqrt(n / n_eff) for the autocorrelation of the force noise.
 //  5. ACCEPT when both hold: (a) the nested F test of current vs current + effect on the fit half
-//     (n_eff from the AR(1) noise) gives p < alpha, and (b) on the HELD-OUT half, which the fit
+//     (n_eff from the AR(1) noise, its point estimate of rho; locating uses the upper bound) gives p < alpha, and (b) on the HELD-OUT half, which the fit
 //     never saw, chi-square falls and the same F test gives p < alpha. Otherwise rejected with
 //     the numbers. Of the fitted candidates that pass, the one with the lowest fit-half chi-square
 //     joins the current model (a passing runner-up is screened again next round, against the new
@@ -111,6 +111,13 @@ struct DiagnosisOptions {
   int max_rounds = 4;
   int travel_blocks = 4;                  // split_fit_heldout
   LocateOptions locate;
+  // The base model on a bin of another seed (same case, same stations), or null. Given, the
+  // force noise is estimated from the difference of the two realizations (estimate_noise_null,
+  // force_noise_from_replicate) and the profile noise is at least the RMS of their profile
+  // difference; else both come from the base residual itself (force_residual_noise, the
+  // scatter between stations).
+  const SimResult* replicate = nullptr;
+  double replicate_seconds = 0;           // what the replicate cost (counted in Diagnosis::seconds)
 };
 
 struct Diagnosis {
@@ -119,6 +126,8 @@ struct Diagnosis {
   std::vector<RejectedEffect> rejected;
   FitSummary fit_before, fit_after;
   double sigma_force = 0, sigma_profile = 0;   // N, m (base residual noise)
+  double rho_force = 0;                        // AR(1)-equivalent correlation the tests used
+  bool noise_from_replicate = false;
   int simulations = 0;
   double seconds = 0;
   std::vector<std::string> log;           // one line per decision, for the report

@@ -388,6 +388,82 @@ NoiseEstimate estimate_noise(std::span<const double> r, int max_lag) {
   return e;
 }
 
+namespace {
+
+// tau and sigma of a signal-free series (estimate_noise_null without the bootstrap): {sigma, rho}.
+std::pair<double, double> fit_null(std::span<const double> r) {
+  const std::size_t n = r.size();
+  auto gamma = [&](std::size_t k) {
+    double s = 0;
+    for (std::size_t i = 0; i + k < n; ++i) s += r[i] * r[i + k];
+    return s / static_cast<double>(n);
+  };
+  const double g0 = gamma(0);
+  if (!(g0 > 0)) return {0.0, 0.0};
+  // Geyer's initial monotone sequence: Gamma_m = gamma_2m + gamma_2m+1, summed while positive and
+  // kept non-increasing; lags up to n/4 (beyond, the sample autocovariance is mostly noise)
+  double sum = 0, prev = std::numeric_limits<double>::infinity();
+  for (std::size_t m = 0; 2 * m + 1 < std::max<std::size_t>(2, n / 4); ++m) {
+    double G = gamma(2 * m) + gamma(2 * m + 1);
+    if (!(G > 0)) break;
+    G = std::min(G, prev);
+    prev = G;
+    sum += G;
+  }
+  const double tau = std::max(1.0, (2 * sum - g0) / g0);
+  const double rho = std::clamp((tau - 1) / (tau + 1), 0.0, kRhoMax);
+  return {std::sqrt(g0), rho};
+}
+
+}  // namespace
+
+NoiseEstimate estimate_noise_null(std::span<const double> r) {
+  const std::size_t n = r.size();
+  if (n < 8) bad("estimate_noise_null: needs at least 8 values, got " + std::to_string(n));
+  for (double x : r)
+    if (!std::isfinite(x)) bad("estimate_noise_null: the series holds a non-finite value");
+  NoiseEstimate e;
+  e.n = n;
+  std::tie(e.sigma, e.rho) = fit_null(r);
+  if (!(e.sigma > 0)) return e;
+  constexpr int kDraws = 40;
+  std::mt19937_64 gen(0x6e756c6cu + n);
+  double s1 = 0, s2 = 0;
+  for (int b = 0; b < kDraws; ++b) {
+    const double rb = fit_null(ar1_series(n, e.sigma, e.rho, gen)).second;
+    s1 += rb;
+    s2 += rb * rb;
+  }
+  const double mean = s1 / kDraws;
+  e.rho_se = std::sqrt(std::max(0.0, (s2 - kDraws * mean * mean) / (kDraws - 1)));
+  return e;
+}
+
+NoiseEstimate force_noise_from_replicate(const Recording& rec, const AlignedForce& base, const AlignedForce& replicate,
+                                         ForceComponent c) {
+  if (base.size() != replicate.size() || base.first_index != replicate.first_index)
+    bad("force_noise_from_replicate: the base and replicate alignments cover different samples");
+  const bool x = c == ForceComponent::fx;
+  const std::vector<double>& R = x ? base.fx_rec : base.fz_rec;
+  const std::vector<double>& S = x ? base.fx_sim : base.fz_sim;
+  const std::vector<double>& P = x ? replicate.fx_sim : replicate.fz_sim;
+  std::vector<double> null(S.size()), res(S.size());
+  for (std::size_t i = 0; i < S.size(); ++i) {
+    null[i] = P[i] - S[i];
+    res[i] = R[i] - S[i];
+  }
+  NoiseEstimate e = estimate_noise_null(null);
+  double meas2 = 0;
+  if (rec.conditions.noise_force) {
+    meas2 = *rec.conditions.noise_force * *rec.conditions.noise_force;
+  } else {
+    const double wr = white_noise_sd(res), wn = white_noise_sd(null);
+    meas2 = std::max(0.0, wr * wr - wn * wn);
+  }
+  e.sigma = std::sqrt(e.sigma * e.sigma + meas2);
+  return e;
+}
+
 double NoiseEstimate::rho_upper() const { return std::min(kRhoMax, rho + kRhoUpperZ * rho_se); }
 
 double variance_of_mean(const NoiseEstimate& noise, std::size_t m) {

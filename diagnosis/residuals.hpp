@@ -198,6 +198,29 @@ enum class ForceComponent { fx, fz };
 // bound (the residual also carries the simulation's scatter): sigma = max(force_N, estimate);
 // rho is always estimated from the residual.
 NoiseEstimate force_residual_noise(const Recording& rec, const AlignedForce& a, ForceComponent c);
+
+// The noise of a series known to hold no signal: the difference of two realizations of the same
+// model (the base case on two bins of different seeds), sampled like the recording. Under "no
+// effect" the residual recording - model is such a difference plus measurement noise, so this is
+// the null the tests need, and it is estimated without the signal that the residual itself
+// carries. sigma = RMS about zero (a mean offset between realizations is part of what two soils
+// differ by). The correlation: the integrated autocorrelation time tau = 1 + 2 sum_k rho_k, summed
+// by Geyer's initial positive (monotone) sequence (Geyer 1992, Statistical Science 7), turned into
+// the AR(1) coefficient with the same tau, rho = (tau - 1)/(tau + 1), so the variance of a long
+// mean is right even when the autocorrelation is not AR(1)-shaped (a DEM draft oscillates with the
+// soil wedge's failure cycle: its autocorrelation has negative lobes, which the initial sequence
+// stops before, so tau errs on the long side). rho_se from a parametric bootstrap of this
+// estimator (40 AR(1) series, fixed seed). Needs at least 8 values (std::invalid_argument).
+NoiseEstimate estimate_noise_null(std::span<const double> null_series);
+
+// The force residual noise with a replicate of the base model (`replicate`: the base model on a
+// bin of another seed, aligned to the same recording samples as `base`): estimate_noise_null of
+// replicate - base, and the measurement noise added in quadrature: the recording's force_N when
+// given, else the white excess of the residual over the null,
+// max(0, white_noise_sd(rec - base)^2 - white_noise_sd(replicate - base)^2). Throws
+// std::invalid_argument when the two alignments differ in samples.
+NoiseEstimate force_noise_from_replicate(const Recording& rec, const AlignedForce& base, const AlignedForce& replicate,
+                                         ForceComponent c);
 // The same for the station-averaged profile residual; with profile_m given the lower bound is
 // profile_m / sqrt(mean number of stations averaged).
 NoiseEstimate profile_residual_noise(const Recording& rec, const MeanProfileResidual& m);

@@ -476,3 +476,91 @@ TEST_CASE("fit: deterministic fit / held-out split of stations and travel", "[di
   CHECK(split_fit_heldout(rec, 2).held_stations.empty());
   CHECK_THROWS_AS(split_fit_heldout(rec, 1), std::invalid_argument);
 }
+
+// ------------------------------------------------------------------ null-series noise (replicate)
+
+namespace {
+// Stationary AR(2) x_t = p1 x_{t-1} + p2 x_{t-2} + e_t, e ~ N(0, 1): with complex roots its
+// autocorrelation oscillates with negative lobes, like a DEM draft's soil-failure cycle.
+std::vector<double> ar2(std::size_t n, double p1, double p2, std::mt19937_64& g) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<double> x(n + 500, 0.0);
+  for (std::size_t i = 2; i < x.size(); ++i) x[i] = p1 * x[i - 1] + p2 * x[i - 2] + N(g);
+  return {x.end() - static_cast<std::ptrdiff_t>(n), x.end()};
+}
+// integrated autocorrelation time of that AR(2): S(0) / gamma_0 = 1 / ((1 - p1 - p2)^2 gamma_0),
+// gamma_0 = (1 - p2) / ((1 + p2)((1 - p2)^2 - p1^2))
+double ar2_tau(double p1, double p2) {
+  const double g0 = (1 - p2) / ((1 + p2) * ((1 - p2) * (1 - p2) - p1 * p1));
+  return 1.0 / ((1 - p1 - p2) * (1 - p1 - p2) * g0);
+}
+double tau_of(const NoiseEstimate& e) { return (1 + e.rho) / (1 - e.rho); }
+}  // namespace
+
+TEST_CASE("noise: a signal-free null series gives sigma and the integrated correlation time",
+          "[diagnosis][noise]") {
+  std::mt19937_64 g(77);
+  SECTION("AR(1), rho = 0.7, n = 4000: sigma within 5 %, tau within 25 %") {
+    const auto s = ar1(4000, 2.0, 0.7, g);
+    const NoiseEstimate e = estimate_noise_null(s);
+    report("null AR(1) 0.7: sigma / true", e.sigma / 2.0);
+    report("null AR(1) 0.7: tau / true", tau_of(e) / (1.7 / 0.3));
+    CHECK(e.sigma == Approx(2.0).epsilon(0.05));
+    CHECK(tau_of(e) == Approx(1.7 / 0.3).epsilon(0.25));
+    CHECK(e.rho_se > 0);
+    CHECK(e.rho_se < 0.05);
+  }
+  SECTION("oscillating AR(2): tau errs long, but far less than an AR(1) with the lag-1 correlation") {
+    const double p1 = 1.6, p2 = -0.8;
+    const auto s = ar2(4000, p1, p2, g);
+    const NoiseEstimate e = estimate_noise_null(s);
+    const double tau = ar2_tau(p1, p2);              // 1.89
+    const double lag1 = p1 / (1 - p2);               // 0.889
+    const double tau_lag1 = (1 + lag1) / (1 - lag1); // 17
+    report("null AR(2): tau / true", tau_of(e) / tau);
+    CHECK(tau_of(e) >= tau);
+    CHECK(tau_of(e) < 0.5 * tau_lag1);
+  }
+  SECTION("bad input") {
+    CHECK_THROWS_WITH(estimate_noise_null(std::vector<double>(5, 1.0)), Contains("at least 8"));
+    std::vector<double> v(20, 1.0);
+    v[3] = std::nan("");
+    CHECK_THROWS_WITH(estimate_noise_null(v), Contains("non-finite"));
+  }
+}
+
+TEST_CASE("noise: from a replicate, measurement noise added in quadrature", "[diagnosis][noise]") {
+  // three realizations a (base), b (replicate), c (the recording's soil), each AR(1) with sd 20 N
+  // and rho 0.8, and 10 N of white measurement noise on the recording: the residual c - a + m has
+  // sd sqrt(800 + 100) = 30 N, the null b - a has tau (1 + 0.8)/(1 - 0.8) = 9.
+  std::mt19937_64 g(78);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const std::size_t n = 4000;
+  const auto a = ar1(n, 20.0, 0.8, g), b = ar1(n, 20.0, 0.8, g), c = ar1(n, 20.0, 0.8, g);
+  AlignedForce base, rep;
+  base.first_index = 4;
+  for (std::size_t i = 0; i < n; ++i) {
+    base.x.push_back(0.001 * static_cast<double>(i));
+    base.fx_sim.push_back(500.0 + a[i]);
+    base.fz_sim.push_back(0.0);
+    base.fx_rec.push_back(500.0 + c[i] + 10.0 * N(g));
+    base.fz_rec.push_back(0.0);
+  }
+  rep = base;
+  for (std::size_t i = 0; i < n; ++i) rep.fx_sim[i] = 500.0 + b[i];
+  Recording rec;
+  SECTION("stated measurement noise") {
+    rec.conditions.noise_force = 10.0;
+    const NoiseEstimate e = force_noise_from_replicate(rec, base, rep, ForceComponent::fx);
+    CHECK(e.sigma == Approx(30.0).epsilon(0.08));
+    CHECK(tau_of(e) == Approx(9.0).epsilon(0.3));
+  }
+  SECTION("measurement noise from the white excess of the residual over the null") {
+    const NoiseEstimate e = force_noise_from_replicate(rec, base, rep, ForceComponent::fx);
+    CHECK(e.sigma == Approx(30.0).epsilon(0.08));
+  }
+  SECTION("alignments over different samples are refused") {
+    rep.first_index = 5;
+    CHECK_THROWS_WITH(force_noise_from_replicate(rec, base, rep, ForceComponent::fx), Contains("different samples"));
+  }
+}
