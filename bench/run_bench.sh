@@ -22,7 +22,7 @@ SETTLE="${SETTLE:-15000}"
 mkdir -p "$WORK"
 RESULTS="$WORK/results.csv"
 [ -f "$RESULTS" ] || echo "phase,code,workload,np,rep,steps,atoms,loop_s,ptps,maxrss_rank_kB,sumrss_kB,contacts_per_particle,neigh_builds" > "$RESULTS"
-command -v liggghts >/dev/null || { echo "liggghts not installed: apt-get install -y liggghts" >&2; exit 2; }
+command -v liggghts >/dev/null || { echo "liggghts not installed: apt-get install -y liggghts (it pulls python3-paraview, which removes libvtk9-dev: apt-get install -y libvtk9-dev python3-vtk9 afterwards to build again; liggghts stays)" >&2; exit 2; }
 [ -x "$BIN" ] || { echo "build first: bash scripts/setup.sh build" >&2; exit 2; }
 export OMP_PROC_BIND=close OMP_PLACES=cores
 

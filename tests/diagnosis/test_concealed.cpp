@@ -1,0 +1,143 @@
+// The proof on concealed data of issue #7: `trench-simulation diagnose` (apps/cmd_diagnose.cpp)
+// on the recordings of cases/concealed/ (made by cases/concealed/make.sh from
+// cases/diagnosis_small.toml, each from a bin of another seed, with 3 N and 1 mm of noise), their
+// truth read from tests/diagnosis/concealed/truth_NN.json, which the diagnosis never sees.
+// Checked for each recording, as the issue asks:
+//   - the accepted effects are exactly the hidden ones (none for the no-effect recordings);
+//   - each fitted magnitude is within 25 % of the truth;
+//   - the draft and the profile residual RMS fall by at least half.
+// Every check is reported (DIAG_PRINT=1 prints the numbers). The full set is labelled
+// `validation` (target test_diagnosis_concealed_validation, about 5 to 8 minutes a recording on
+// one core); the CI-scale target runs one no-effect recording.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/cmd_diagnose.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// apps/main.cpp defines this for the command; the test links the subcommands without main.cpp
+namespace trench::apps {
+int& exit_code() {
+  static int code = 0;
+  return code;
+}
+}  // namespace trench::apps
+
+namespace {
+
+const fs::path kRoot = TRENCH_SOURCE_DIR;
+
+json read_json(const fs::path& p) {
+  std::ifstream f(p);
+  REQUIRE(f.good());
+  json j;
+  f >> j;
+  return j;
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("trench_concealed_" + std::to_string(::getpid()) + "_" +
+                                        std::to_string(std::rand()));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    if (!std::getenv("DIAG_KEEP")) {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  }
+};
+
+// The magnitude parameter the diagnosis fits for each effect (diagnosis/candidates.cpp).
+const std::map<std::string, std::string> kMagnitude = {
+    {"adhesion", "surface_energy"},       {"hard_pan", "strength_factor"}, {"patch", "strength_factor"},
+    {"stratification", "contrast"},       {"rolling_resistance", "factor"}, {"recorded_speed", "speed_factor"},
+    {"bond_spread", "spread"}};
+
+void print(const std::string& s) {
+  if (std::getenv("DIAG_PRINT")) std::printf("  concealed: %s\n", s.c_str());
+}
+
+void check_concealed(const std::string& nn, const std::vector<std::string>& only = {}) {
+  const fs::path rec = kRoot / "cases" / "concealed" / ("rec_" + nn);
+  const json truth = read_json(kRoot / "tests" / "diagnosis" / "concealed" / ("truth_" + nn + ".json"));
+  TempDir d;
+  trench::apps::DiagnoseOptions o;
+  o.case_path = (kRoot / "cases" / "diagnosis_small.toml").string();
+  o.recording_dir = rec.string();
+  o.out_dir = (d.path / "out").string();
+  o.effects = only;
+  o.threads = 1;
+  REQUIRE(trench::apps::run_diagnose(o) == 0);
+  const json dj = read_json(d.path / "out" / "diagnosis.json");
+  REQUIRE(fs::exists(d.path / "out" / "REPORT.md"));
+
+  std::set<std::string> hidden, named;
+  std::map<std::string, double> truth_value;
+  for (const json& e : truth.at("effects")) {
+    const std::string n = e.at("name");
+    hidden.insert(n);
+    truth_value[n] = e.at("params").at(kMagnitude.at(n)).get<double>();
+  }
+  for (const json& a : dj.at("accepted_effects")) named.insert(a.at("effect").get<std::string>());
+  std::string hs, ns;
+  for (const auto& s : hidden) hs += s + " ";
+  for (const auto& s : named) ns += s + " ";
+  const double f0 = dj.at("fit_before").at("rms_draft_N"), f1 = dj.at("fit_after").at("rms_draft_N");
+  const double p0 = dj.at("fit_before").at("rms_profile_mm"), p1 = dj.at("fit_after").at("rms_profile_mm");
+  print("rec_" + nn + ": hidden [" + hs + "] named [" + ns + "] draft RMS " + std::to_string(f0) + " -> " +
+        std::to_string(f1) + " N, profile RMS " + std::to_string(p0) + " -> " + std::to_string(p1) + " mm, " +
+        std::to_string(dj.at("simulations").get<int>()) + " simulations");
+  INFO("recording rec_" << nn << ": hidden [" << hs << "], named [" << ns << "]");
+  CHECK(named == hidden);
+  for (const json& a : dj.at("accepted_effects")) {
+    const std::string n = a.at("effect");
+    if (!truth_value.count(n)) continue;
+    const double v = a.at("value").get<double>();
+    print("rec_" + nn + ": " + n + " fitted " + std::to_string(v) + ", truth " + std::to_string(truth_value[n]));
+    INFO(n << ": fitted " << v << ", truth " << truth_value[n]);
+    CHECK(std::abs(v - truth_value[n]) <= 0.25 * std::abs(truth_value[n]));
+  }
+  if (!hidden.empty()) {
+    CHECK(f1 <= 0.5 * f0);
+    CHECK(p1 <= 0.5 * p0);
+  }
+}
+
+}  // namespace
+
+#ifndef TRENCH_VALIDATION
+// CI scale: a recording with no hidden effect gives no accepted effect (two bins and two runs
+// when nothing is located, about 1.5 minutes on one core).
+TEST_CASE("concealed_ci_no_effect_accepts_nothing", "[diagnosis][concealed]") { check_concealed("08"); }
+#else
+#define CONCEALED(NN) \
+  TEST_CASE("concealed_validation_rec_" NN, "[diagnosis][concealed][validation]") { check_concealed(NN); }
+CONCEALED("01")
+CONCEALED("02")
+CONCEALED("03")
+CONCEALED("04")
+CONCEALED("05")
+CONCEALED("06")
+CONCEALED("07")
+CONCEALED("08")
+CONCEALED("09")
+CONCEALED("10")
+#endif
