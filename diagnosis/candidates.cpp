@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "diagnosis/effects.hpp"
@@ -48,7 +49,7 @@ std::vector<CandidateSpec> default_candidates(const Recording& rec, const Candid
     out.push_back(std::move(c));
   };
 
-  add({"adhesion", "soil-tool adhesion (JKR surface energy of soil on steel)", "surface_energy", "", 0, 5, 0, 0, {}, {}});
+  add({"adhesion", "soil-tool adhesion (JKR surface energy of soil on steel)", "surface_energy", "", 0, 5, 0, 0, {}, {}, {}});
 
   {
     // the deepest layer the tool reaches
@@ -59,13 +60,13 @@ std::vector<CandidateSpec> default_candidates(const Recording& rec, const Candid
       prev = b;
     }
     CandidateSpec c{"hard_pan", "a hard pan (a depth band of stronger, stiffer soil)", "strength_factor", "", 1, 3, 0, 0,
-                    {{"top", top}, {"bottom", bottom}, {"friction_factor", 1.0}, {"stiffness_factor", 1.0}}, {}};
+                    {{"top", top}, {"bottom", bottom}, {"friction_factor", 1.0}, {"stiffness_factor", 1.0}}, {}, {}};
     add(c);
   }
   {
     const double zone = rec.conditions.zone_x1 - rec.conditions.zone_x0;
     CandidateSpec c{"patch", "an along-track patch of stronger or weaker soil", "strength_factor", "", 1, 2, 0, 0,
-                    {{"depth", 2.0}, {"friction_factor", 1.0}, {"stiffness_factor", 1.0}}, {}};
+                    {{"depth", 2.0}, {"friction_factor", 1.0}, {"stiffness_factor", 1.0}}, {}, {}};
     c.place = [zone](const Located& L, std::map<std::string, double>& fixed, double& probe) {
       const Region* r = strongest(L.force.regions);
       if (!r) return std::string("no draft region was located for it to cover");
@@ -77,10 +78,10 @@ std::vector<CandidateSpec> default_candidates(const Recording& rec, const Candid
     };
     add(c);
   }
-  add({"stratification", "the layering itself (per-layer parameters against their mean)", "contrast", "", 1, 0, 0, 0, {}, {}});
-  add({"rolling_resistance", "a changed rolling resistance (particle shape)", "factor", "", 1, 1.5, 0, 0, {}, {}});
+  add({"stratification", "the layering itself (per-layer parameters against their mean)", "contrast", "", 1, 0, 0, 0, {}, {}, {}});
+  add({"rolling_resistance", "a changed rolling resistance (particle shape)", "factor", "", 1, 1.5, 0, 0, {}, {}, {}});
   {
-    CandidateSpec c{"recorded_speed", "the recorded tractor speed instead of the nominal one", "speed_factor", "", 1, 1, 0, 0, {}, {}};
+    CandidateSpec c{"recorded_speed", "the recorded tractor speed instead of the nominal one", "speed_factor", "", 1, 1, 0, 0, {}, {}, {}};
     double mean = 0;
     int n = 0;
     if (rec.force.speed)
@@ -91,6 +92,11 @@ std::vector<CandidateSpec> default_candidates(const Recording& rec, const Candid
         }
     const double ratio = n > 0 ? mean / n / rec.conditions.nominal_speed : 1.0;
     c.probe = ratio;
+    if (n > 0 && std::abs(ratio - 1) >= 0.01) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "the recorded speed averages %.3g x the nominal one in the data zone", ratio);
+      c.evidence = buf;
+    }
     c.place = [n, ratio](const Located&, std::map<std::string, double>&, double& probe) {
       if (n == 0) return std::string("the recording has no speed column");
       if (std::abs(ratio - 1) < 1e-3) return std::string("the recorded speed is the nominal one");
@@ -100,7 +106,7 @@ std::vector<CandidateSpec> default_candidates(const Recording& rec, const Candid
     add(c);
   }
   {
-    CandidateSpec c{"bond_spread", "a spread of bond strength", "spread", "", 0, 0.5, 0, 0, {{"seed", 1.0}}, {}};
+    CandidateSpec c{"bond_spread", "a spread of bond strength", "spread", "", 0, 0.5, 0, 0, {{"seed", 1.0}}, {}, {}};
     if (!opt.bonds)
       c.place = [](const Located&, std::map<std::string, double>&, double&) {
         return std::string("the base case forms no bonds, so a spread of their strength has nothing to act on");

@@ -365,9 +365,18 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
   std::vector<std::pair<const CandidateSpec*, std::map<std::string, double>>> acc_specs;   // of D.accepted
 
   for (int round = 0; round < opt.max_rounds && !pool.empty(); ++round) {
+    bool only_evidence = false;
     if (!anything(located)) {
-      D.log.push_back("round " + std::to_string(round + 1) + ": no significant mismatch left; stop");
-      break;
+      std::string ev;
+      for (const CandidateSpec* c : pool)
+        if (!c->evidence.empty()) ev += (ev.empty() ? "" : "; ") + c->effect + ": " + c->evidence;
+      if (ev.empty()) {
+        D.log.push_back("round " + std::to_string(round + 1) + ": no significant mismatch left; stop");
+        break;
+      }
+      D.log.push_back("round " + std::to_string(round + 1) +
+                      ": no significant mismatch located; trying what the recording itself points to (" + ev + ")");
+      only_evidence = true;
     }
     // 3. screen
     struct Screened {
@@ -381,6 +390,10 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
     std::vector<Screened> ok;
     std::vector<const CandidateSpec*> keep;
     for (const CandidateSpec* c : pool) {
+      if (only_evidence && c->evidence.empty()) {
+        keep.push_back(c);   // not tried this round, not rejected
+        continue;
+      }
       std::map<std::string, double> fixed = c->fixed;
       double probe = c->probe;
       if (c->place) {

@@ -7,7 +7,9 @@
 //  1. BASE. Simulate with no effect; align with the recording (diagnosis/residuals.hpp).
 //  2. LOCATE. Significant travel ranges of the draft residual and lateral bands of the
 //     station-averaged profile residual (locate_force_regions, locate_profile_bands).
-//     Nothing located: no effect is tried (the recording is explained within its noise).
+//     Nothing located: only candidates with independent evidence in the recording
+//     (CandidateSpec::evidence, e.g. a recorded speed off the nominal one) are tried; without
+//     such a candidate the recording is explained within its noise and the loop stops.
 //  3. SCREEN. Every candidate is simulated once at its probe setting. Its sensitivity
 //     s = sim(probe) - sim(current) on the standardised samples (force / sigma_force,
 //     profile / sigma_profile) explains the share (r.s)^2 / ((s.s)(r.r)) of the current
@@ -75,6 +77,10 @@ struct CandidateSpec {
   // strongest force region). Returns "" when placed, else why the candidate does not apply here
   // (it is then rejected with that reason).
   std::function<std::string(const struct Located&, std::map<std::string, double>&, double& probe)> place;
+  // Non-empty when the recording itself points to this candidate, whatever the residual shows
+  // (e.g. "the recorded speed averages 0.8 x the nominal one"): it is then screened and fitted
+  // even in a round where no mismatch is located (the acceptance tests are the same).
+  std::string evidence;
 };
 
 struct Located {

@@ -105,10 +105,10 @@ Recording record(const std::vector<EffectSetting>& hidden, std::uint64_t seed, d
 
 std::vector<CandidateSpec> candidates() {
   std::vector<CandidateSpec> c(4);
-  c[0] = {"adhesion", "soil-tool adhesion", "gamma", "J/m^2", 0, 2, 0, 20, {}, {}};
-  c[1] = {"rolling", "higher rolling resistance", "factor", "-", 1, 1.5, 0.3, 4, {}, {}};
-  c[2] = {"hard_pan", "a hard pan in the deep layer", "factor", "-", 1, 2, 0.2, 6, {}, {}};
-  c[3] = {"patch", "an along-track patch", "factor", "-", 1, 1.3, 0.3, 3, {}, {}};
+  c[0] = {"adhesion", "soil-tool adhesion", "gamma", "J/m^2", 0, 2, 0, 20, {}, {}, {}};
+  c[1] = {"rolling", "higher rolling resistance", "factor", "-", 1, 1.5, 0.3, 4, {}, {}, {}};
+  c[2] = {"hard_pan", "a hard pan in the deep layer", "factor", "-", 1, 2, 0.2, 6, {}, {}, {}};
+  c[3] = {"patch", "an along-track patch", "factor", "-", 1, 1.3, 0.3, 3, {}, {}, {}};
   c[3].place = [](const Located& L, std::map<std::string, double>& fixed, double& probe) {
     const Region* best = nullptr;
     for (const Region& r : L.force.regions)
@@ -189,4 +189,23 @@ TEST_CASE("diagnose: adhesion alone, and the report says it in words", "[diagnos
   CHECK(std::abs(d.accepted[0].value - 3.0) <= 0.25 * 3.0);
   CHECK(md.find("soil-tool adhesion") != std::string::npos);
   CHECK(md.find("simulations in") != std::string::npos);
+}
+
+TEST_CASE("diagnose: a candidate the recording points to is tried with nothing located, and must still pass",
+          "[diagnosis][diagnose]") {
+  for (std::uint64_t seed : {4u, 5u}) {
+    const Recording rec = record({}, seed);
+    auto cands = candidates();
+    cands[1].evidence = "test: the recording points to it";
+    int sims = 0;
+    Simulator sim = [&](const std::vector<EffectSetting>& e) { ++sims; return toy(e); };
+    const Diagnosis d = diagnose(rec, sim, cands);
+    INFO(diagnosis_report_md(rec, d));
+    REQUIRE(d.located_base.force.regions.empty());
+    CHECK(sims >= 2);   // the base run and at least the screening run of the pointed-to candidate
+    CHECK(d.accepted.empty());
+    bool said = false;
+    for (const auto& l : d.log) said = said || l.find("trying what the recording itself points to") != std::string::npos;
+    CHECK(said);
+  }
 }
