@@ -363,28 +363,40 @@ std::vector<double> ar1_series(std::size_t n, double sigma, double rho, std::mt1
   return e;
 }
 
-}  // namespace
-
-NoiseEstimate estimate_noise(std::span<const double> r, int max_lag) {
-  const std::size_t n = r.size();
-  if (n < 8) bad("estimate_noise: needs at least 8 values, got " + std::to_string(n));
+// The checks every noise estimator makes of its input (what: the function's name).
+void check_series(std::span<const double> r, const char* what) {
+  if (r.size() < 8) bad(std::string(what) + ": needs at least 8 values, got " + std::to_string(r.size()));
   for (double x : r)
-    if (!std::isfinite(x)) bad("estimate_noise: the series holds a non-finite value");
-  NoiseEstimate e;
-  e.n = n;
-  std::tie(e.sigma, e.rho) = fit_ar1(r, max_lag);
-  if (!(e.sigma > 0)) return e;
-  // parametric bootstrap of the estimator's own scatter in rho (fixed seed: deterministic)
+    if (!std::isfinite(x)) bad(std::string(what) + ": the series holds a non-finite value");
+}
+
+// The sd of an estimator's rho over 40 AR(1) series of length n with the estimated sigma and
+// rho: a parametric bootstrap with a fixed seed (deterministic). fit(series) returns {sigma, rho}.
+template <class Fit>
+double bootstrap_rho_se(std::size_t n, double sigma, double rho, std::uint64_t seed, Fit fit) {
   constexpr int kDraws = 40;
-  std::mt19937_64 gen(0x5eed0000u + n);
+  std::mt19937_64 gen(seed);
   double s1 = 0, s2 = 0;
   for (int b = 0; b < kDraws; ++b) {
-    const double rb = fit_ar1(ar1_series(n, e.sigma, e.rho, gen), max_lag).second;
+    const double rb = fit(ar1_series(n, sigma, rho, gen)).second;
     s1 += rb;
     s2 += rb * rb;
   }
   const double mean = s1 / kDraws;
-  e.rho_se = std::sqrt(std::max(0.0, (s2 - kDraws * mean * mean) / (kDraws - 1)));
+  return std::sqrt(std::max(0.0, (s2 - kDraws * mean * mean) / (kDraws - 1)));
+}
+
+}  // namespace
+
+NoiseEstimate estimate_noise(std::span<const double> r, int max_lag) {
+  check_series(r, "estimate_noise");
+  const std::size_t n = r.size();
+  NoiseEstimate e;
+  e.n = n;
+  std::tie(e.sigma, e.rho) = fit_ar1(r, max_lag);
+  if (!(e.sigma > 0)) return e;
+  e.rho_se = bootstrap_rho_se(n, e.sigma, e.rho, 0x5eed0000u + n,
+                              [max_lag](std::span<const double> x) { return fit_ar1(x, max_lag); });
   return e;
 }
 
@@ -418,24 +430,13 @@ std::pair<double, double> fit_null(std::span<const double> r) {
 }  // namespace
 
 NoiseEstimate estimate_noise_null(std::span<const double> r) {
+  check_series(r, "estimate_noise_null");
   const std::size_t n = r.size();
-  if (n < 8) bad("estimate_noise_null: needs at least 8 values, got " + std::to_string(n));
-  for (double x : r)
-    if (!std::isfinite(x)) bad("estimate_noise_null: the series holds a non-finite value");
   NoiseEstimate e;
   e.n = n;
   std::tie(e.sigma, e.rho) = fit_null(r);
   if (!(e.sigma > 0)) return e;
-  constexpr int kDraws = 40;
-  std::mt19937_64 gen(0x6e756c6cu + n);
-  double s1 = 0, s2 = 0;
-  for (int b = 0; b < kDraws; ++b) {
-    const double rb = fit_null(ar1_series(n, e.sigma, e.rho, gen)).second;
-    s1 += rb;
-    s2 += rb * rb;
-  }
-  const double mean = s1 / kDraws;
-  e.rho_se = std::sqrt(std::max(0.0, (s2 - kDraws * mean * mean) / (kDraws - 1)));
+  e.rho_se = bootstrap_rho_se(n, e.sigma, e.rho, 0x6e756c6cu + n, [](std::span<const double> x) { return fit_null(x); });
   return e;
 }
 

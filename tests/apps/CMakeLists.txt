@@ -10,7 +10,7 @@ trench_add_test(apps_tests SOURCES ${APPS_TEST_SOURCES} LIBS trench_apps_core)
 # The trench run end to end (issue #4): a short trench in the default suite, and the embedded
 # default case (the README's main job, a few minutes) under the `validation` label.
 if(TARGET trench_apps_trench AND TARGET trench_viz)
-  trench_add_test(trench_e2e_tests SOURCES test_trench_e2e.cpp LIBS trench_apps_trench trench_viz)
-  trench_add_test(trench_validation_tests SOURCES test_trench_e2e.cpp LIBS trench_apps_trench trench_viz LABELS validation)
+  trench_add_test(trench_e2e_tests SOURCES test_trench_e2e.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench trench_viz)
+  trench_add_test(trench_validation_tests SOURCES test_trench_e2e.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench trench_viz LABELS validation)
   target_compile_definitions(trench_validation_tests PRIVATE TRENCH_VALIDATION=1)
 endif()

@@ -30,13 +30,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// apps/main.cpp defines this for the command; the test links the subcommands without main.cpp
-namespace trench::apps {
-int& exit_code() {
-  static int code = 0;
-  return code;
-}
-}  // namespace trench::apps
+// trench::apps::exit_code() comes from tests/support/exit_code_stub.cpp
 
 namespace {
 
