@@ -156,13 +156,7 @@ Located locate(const Recording& rec, const SimResult& r, double sigma_point, con
                const LocateOptions& o) {
   Located L;
   const AlignedForce a = align_force(rec, r.force);
-  if (force_noise) {
-    std::vector<double> res(a.size());
-    for (std::size_t i = 0; i < a.size(); ++i) res[i] = a.fx_rec[i] - a.fx_sim[i];
-    L.force = locate_regions(a.x, res, a.fx_sim, {}, *force_noise, o);
-  } else {
-    L.force = locate_force_regions(rec, a, ForceComponent::fx, o);
-  }
+  L.force = locate_force_regions(rec, a, ForceComponent::fx, o, force_noise);
   const std::vector<AlignedProfile> ps = align_profiles(rec, r.profiles);
   const MeanProfileResidual m = mean_profile_residual(ps);
   if (m.y.size() >= 8) {

@@ -604,12 +604,12 @@ NoiseEstimate profile_residual_noise(const Recording& rec, const MeanProfileResi
 }
 
 LocateResult locate_force_regions(const Recording& rec, const AlignedForce& a, ForceComponent c,
-                                  const LocateOptions& o) {
+                                  const LocateOptions& o, const NoiseEstimate* noise) {
   const std::vector<double>& R = c == ForceComponent::fx ? a.fx_rec : a.fz_rec;
   const std::vector<double>& S = c == ForceComponent::fx ? a.fx_sim : a.fz_sim;
   std::vector<double> res(R.size());
   for (std::size_t i = 0; i < R.size(); ++i) res[i] = R[i] - S[i];
-  return locate_regions(a.x, res, S, {}, force_residual_noise(rec, a, c), o);
+  return locate_regions(a.x, res, S, {}, noise ? *noise : force_residual_noise(rec, a, c), o);
 }
 
 LocateResult locate_profile_bands(const Recording& rec, const MeanProfileResidual& m,

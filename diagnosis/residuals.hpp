@@ -225,9 +225,11 @@ NoiseEstimate force_noise_from_replicate(const Recording& rec, const AlignedForc
 // profile_m / sqrt(mean number of stations averaged).
 NoiseEstimate profile_residual_noise(const Recording& rec, const MeanProfileResidual& m);
 
-// Significant travel ranges of recorded - simulated force (relative to the simulated mean).
+// Significant travel ranges of recorded - simulated force (relative to the simulated mean),
+// against `noise` when it is known (e.g. force_noise_from_replicate), else against
+// force_residual_noise of the residual itself.
 LocateResult locate_force_regions(const Recording& rec, const AlignedForce& a, ForceComponent c,
-                                  const LocateOptions& options = {});
+                                  const LocateOptions& options = {}, const NoiseEstimate* noise = nullptr);
 // Significant lateral bands of the station-averaged profile residual, with their depth band.
 LocateResult locate_profile_bands(const Recording& rec, const MeanProfileResidual& m,
                                   const LocateOptions& options = {});
