@@ -1,8 +1,9 @@
 # tool: mesh loading and validation (assimp), AABB-tree proximity queries (CGAL), the
-# parametric shovel. CGAL headers appear only in contact_finder.cpp.
+# parametric shovels (ridger, flat winged share). CGAL headers appear only in contact_finder.cpp.
 add_library(trench_tool STATIC
   mesh.cpp
   contact_finder.cpp
+  ridger.cpp
   shovel.cpp
   tool_contact.cpp)
 target_include_directories(trench_tool PUBLIC ${PROJECT_SOURCE_DIR})

@@ -119,6 +119,11 @@ double surface_area(const TriangleMesh& mesh);
 /// Returns the number of triangles flipped.
 std::size_t orient_outward(TriangleMesh& mesh);
 
+/// Splits every triangle into n² (n ≥ 1) with shared edge points: the points on an edge are
+/// computed from its lower-index end, so both triangles of an edge get bit-identical points
+/// and a closed mesh stays closed.
+TriangleMesh subdivide_triangles(const TriangleMesh& in, int n);
+
 /// Writes a binary STL (float32 coordinates, facet normals from the vertex order).
 /// Throws MeshError if the file cannot be written.
 void write_stl_binary(const std::string& path, const TriangleMesh& mesh,

@@ -55,54 +55,6 @@ std::vector<std::array<int, 3>> ear_clip(const std::vector<Vec2>& pts) {
   return tris;
 }
 
-// Splits every triangle into n² with shared edge points (keyed by edge and step, computed from
-// the lower-index end so both triangles of an edge get bit-identical points).
-TriangleMesh subdivide(const TriangleMesh& in, int n) {
-  if (n <= 1) return in;
-  TriangleMesh out;
-  out.vertices = in.vertices;
-  std::map<std::tuple<int, int, int>, int> edge_pts;
-  auto edge_point = [&](int a, int b, int k) {  // k/n of the way from a to b
-    if (k == 0) return a;
-    if (k == n) return b;
-    int lo = a, hi = b, kk = k;
-    if (lo > hi) {
-      std::swap(lo, hi);
-      kk = n - k;
-    }
-    auto [it, inserted] = edge_pts.emplace(std::make_tuple(lo, hi, kk), -1);
-    if (inserted) {
-      const double s = static_cast<double>(kk) / n;
-      out.vertices.push_back(out.vertices[lo] + s * (out.vertices[hi] - out.vertices[lo]));
-      it->second = static_cast<int>(out.vertices.size()) - 1;
-    }
-    return it->second;
-  };
-  for (const auto& t : in.triangles) {
-    const int A = t[0], B = t[1], C = t[2];
-    std::map<std::pair<int, int>, int> local;
-    auto idx = [&](int i, int j) {  // point A + i/n (B−A) + j/n (C−A)
-      if (j == 0) return edge_point(A, B, i);
-      if (i == 0) return edge_point(A, C, j);
-      if (i + j == n) return edge_point(B, C, j);
-      auto [it, inserted] = local.emplace(std::make_pair(i, j), -1);
-      if (inserted) {
-        const Vec3& a = in.vertices[A];
-        out.vertices.push_back(a + (double(i) / n) * (in.vertices[B] - a) +
-                               (double(j) / n) * (in.vertices[C] - a));
-        it->second = static_cast<int>(out.vertices.size()) - 1;
-      }
-      return it->second;
-    };
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; i + j < n; ++j) {
-        out.triangles.push_back({idx(i, j), idx(i + 1, j), idx(i, j + 1)});
-        if (i + j < n - 1) out.triangles.push_back({idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1)});
-      }
-  }
-  return out;
-}
-
 void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("shovel parameters: ") + what);
 }
@@ -218,7 +170,7 @@ TriangleMesh make_shovel(const ShovelParams& p) {
   for (std::size_t i = 1; i + 1 < up.size(); ++i) m.triangles.push_back({up[0], up[i], up[i + 1]});
 
   orient_outward(m);
-  TriangleMesh out = subdivide(m, p.subdivisions);
+  TriangleMesh out = subdivide_triangles(m, p.subdivisions);
   if (drop_degenerate_triangles(out) != 0)
     throw std::logic_error("make_shovel: produced degenerate triangles");
   return out;

@@ -255,24 +255,23 @@ void resume_checks(Runs& R) {
   CHECK(Fr == Approx(Fa).epsilon(0.1));
 }
 
-// KNOWN FAILURE (reported with issue #4): with the JKR-only coarse bed the soil flows back
-// behind this small shovel and heaps beside it, so most stations find no trench open at the
-// original surface level. These are real checks in a test case tagged [!shouldfail]: it passes
-// while at least one of them fails, and turns red the day they all pass, so that the tag is
-// removed then (and cannot hide a regression of the other checks, which live in their own case).
-void opening_checks(Runs& R) {
-  for (const json* s : {&R.a, &R.b}) {
-    const json& w = (*s)["trench_width_mm"];
-    const json &hl = (*s)["ridge_height_left_mm"], &hr = (*s)["ridge_height_right_mm"];
-    const double tw = 1e3 * R.fx.sp.width;
-    INFO("case " << (*s)["case"].get<std::string>() << ": width " << w.dump() << " mm, ridges " << hl.dump() << " / "
-                 << hr.dump() << " mm, valid stations " << (*s)["valid_stations"].get<int>());
-    CHECK((*s)["valid_stations"].get<int>() >= 3);
-    CHECK((w.is_number() && w.get<double>() > 0.5 * tw && w.get<double>() < 2.5 * tw));
-    CHECK((hl.is_number() && hl.get<double>() > 0));
-    CHECK((hr.is_number() && hr.get<double>() > 0));
-    CHECK(((*s)["trench_area_m2"].is_number() && (*s)["trench_area_m2"].get<double>() > 0));
-  }
+// The trench stays open behind the default shovel (the ridger) and ridges form on both sides:
+// the embedded default case, the README's main job, without pictures (about 90 s on 2 cores).
+// The small flat share of the runs above is no trencher (the soil flows back over its cut), and
+// a small ridger in the 10 mm bin of these runs (70 mm wide at 45 mm, 4.5 particles deep) was
+// tried and leaves no trench either: the opening needs the default case's tool-to-particle ratio.
+void opening_checks(const json& s, double tool_width_m) {
+  const json& w = s["trench_width_mm"];
+  const json &hl = s["ridge_height_left_mm"], &hr = s["ridge_height_right_mm"];
+  const double tw = 1e3 * tool_width_m;
+  INFO("width " << w.dump() << " mm, ridges " << hl.dump() << " / " << hr.dump() << " mm, valid stations "
+                << s["valid_stations"].get<int>());
+  CHECK(s["valid_stations"].get<int>() >= 3);
+  CHECK((w.is_number() && w.get<double>() > 0.5 * tw && w.get<double>() < 2.5 * tw));
+  CHECK((hl.is_number() && hl.get<double>() > 0));
+  CHECK((hr.is_number() && hr.get<double>() > 0));
+  CHECK((s["trench_area_m2"].is_number() && s["trench_area_m2"].get<double>() > 0));
+  CHECK((s["ridge_area_m2"].is_number() && s["ridge_area_m2"].get<double>() > 0));
 }
 
 }  // namespace
@@ -287,8 +286,26 @@ TEST_CASE("trench_e2e_short_trench_two_depths", "[trench][e2e]") {
   resume_checks(R);
 }
 
-TEST_CASE("trench_e2e_trench_opens_and_ridges_form", "[trench][e2e][!shouldfail]") {
-  opening_checks(runs());
+TEST_CASE("trench_e2e_default_case_trench_opens_and_ridges_form", "[trench][e2e]") {
+  std::string why;
+  if (!viz::display_available(&why)) FAIL("needs an X display (run under xvfb-run -a): " << why);
+  const fs::path out = fs::temp_directory_path() / ("trench_e2e_default_" + std::to_string(::getpid()));
+  trench::apps::TrenchOptions o;
+  o.out_dir = out.string();
+  o.pictures = false;
+  REQUIRE(trench::apps::run_trench(o) == 0);
+  const json s = summary(out);
+  std::printf("trench e2e default case: draft %.1f N, width %s mm, ridge %s mm (left %s, right %s), %d valid stations, "
+              "ridge/trench area %s\n",
+              s["draft_force_N"].get<double>(), s["trench_width_mm"].dump().c_str(), s["ridge_height_mm"].dump().c_str(),
+              s["ridge_height_left_mm"].dump().c_str(), s["ridge_height_right_mm"].dump().c_str(),
+              s["valid_stations"].get<int>(), s["ridge_to_trench_area"].dump().c_str());
+  opening_checks(s, 0.245);   // the default shovel's width (meshes/README.md)
+  CHECK(s["draft_force_N"].get<double>() > 0);
+  CHECK(s["sensor_vs_dem"]["draft_relative_difference"].get<double>() < 0.02);
+  const json& pa = s["particle_accounting"];
+  CHECK(pa["start"].get<long long>() == pa["end"].get<long long>() + pa["escaped_through_top"].get<long long>());
+  if (!std::getenv("TRENCH_E2E_KEEP")) fs::remove_all(out);
 }
 #else
 }  // namespace

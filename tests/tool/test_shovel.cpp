@@ -1,4 +1,4 @@
-// The parametric shovel and the checked-in meshes/shovel_default.stl.
+// The parametric flat winged share (tool/shovel.hpp) and the checked-in meshes/share_v.stl.
 #include "tool/mesh.hpp"
 #include "tool/shovel.hpp"
 
@@ -158,9 +158,9 @@ TEST_CASE("tool_shovel_parameters", "[tool][shovel]") {
   CHECK_THROWS_AS(tool::make_shovel(p), std::invalid_argument);
 }
 
-TEST_CASE("tool_shovel_default_stl_is_current", "[tool][shovel]") {
-  // The checked-in file must be what gen-shovel writes with its defaults.
-  const std::string path = std::string(TRENCH_SOURCE_DIR) + "/meshes/shovel_default.stl";
+TEST_CASE("tool_shovel_share_v_stl_is_current", "[tool][shovel]") {
+  // The checked-in file must be what `gen-shovel --style share` writes with its defaults.
+  const std::string path = std::string(TRENCH_SOURCE_DIR) + "/meshes/share_v.stl";
   const auto loaded = tool::load_mesh(path);
   const TriangleMesh fresh = tool::make_shovel();
   CHECK(loaded.report.triangles == fresh.size());
