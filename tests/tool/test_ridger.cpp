@@ -2,6 +2,7 @@
 // meshes/shovel_default.stl.
 #include "tool/mesh.hpp"
 #include "tool/ridger.hpp"
+#include "tests/tool/stl_is_current.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -111,15 +112,5 @@ TEST_CASE("tool_ridger_parameters", "[tool][ridger]") {
 
 TEST_CASE("tool_ridger_default_stl_is_current", "[tool][ridger]") {
   // meshes/shovel_default.stl must be what `gen-shovel` writes with its defaults.
-  const std::string path = std::string(TRENCH_SOURCE_DIR) + "/meshes/shovel_default.stl";
-  const auto loaded = tool::load_mesh(path);
-  const TriangleMesh fresh = tool::make_ridger();
-  CHECK(loaded.report.triangles == fresh.size());
-  CHECK(loaded.report.vertices == fresh.vertices.size());
-  CHECK(loaded.report.topology.boundary_edges == 0);
-  CHECK(loaded.report.warnings.empty());
-  REQUIRE(loaded.report.solid);
-  const auto mp = tool::mass_properties(fresh, 7850.0);
-  CHECK(loaded.report.solid->volume == Approx(mp.volume).epsilon(1e-5));   // float32 file
-  CHECK((loaded.report.solid->centroid - mp.centroid).norm() < 1e-6);
+  check_stl_is_current("meshes/shovel_default.stl", tool::make_ridger());
 }

@@ -1,6 +1,7 @@
 // The parametric flat winged share (tool/shovel.hpp) and the checked-in meshes/share_v.stl.
 #include "tool/mesh.hpp"
 #include "tool/shovel.hpp"
+#include "tests/tool/stl_is_current.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -160,17 +161,5 @@ TEST_CASE("tool_shovel_parameters", "[tool][shovel]") {
 
 TEST_CASE("tool_shovel_share_v_stl_is_current", "[tool][shovel]") {
   // The checked-in file must be what `gen-shovel --style share` writes with its defaults.
-  const std::string path = std::string(TRENCH_SOURCE_DIR) + "/meshes/share_v.stl";
-  const auto loaded = tool::load_mesh(path);
-  const TriangleMesh fresh = tool::make_shovel();
-  CHECK(loaded.report.triangles == fresh.size());
-  CHECK(loaded.report.vertices == fresh.vertices.size());
-  CHECK(loaded.report.topology.boundary_edges == 0);
-  CHECK(loaded.report.topology.misoriented_edges == 0);
-  CHECK(loaded.report.warnings.empty());
-  REQUIRE(loaded.report.solid);
-  const auto mp = tool::mass_properties(fresh, 7850.0);
-  CHECK(loaded.report.solid->volume == Approx(mp.volume).epsilon(1e-5));  // float32 file
-  CHECK((loaded.report.solid->centroid - mp.centroid).norm() < 1e-6);
-  CHECK((loaded.report.solid->inertia - mp.inertia).norm() < 1e-4 * mp.inertia.norm());
+  check_stl_is_current("meshes/share_v.stl", tool::make_shovel());
 }
