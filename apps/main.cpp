@@ -13,6 +13,7 @@
 #include "apps/cmd_diagnose.hpp"
 #include "apps/cmd_synthesize.hpp"
 #include "apps/cmd_trench.hpp"
+#include "apps/cmd_calibrate.hpp"
 #if __has_include("apps/cmd_soil_bin.hpp")
 #include "apps/cmd_soil_bin.hpp"
 #define TRENCH_HAVE_SOIL_BIN_CMD 1
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   register_bench(app);
   register_doe(app);
   register_lab(app);
+  register_calibrate(app);
   register_synthesize(app);
   register_diagnose(app);
 #ifdef TRENCH_HAVE_SOIL_BIN_CMD

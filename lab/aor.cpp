@@ -119,6 +119,18 @@ AorReport run_aor(const AorSpec& spec, dem::Simulation& sim, const std::function
   rep.simulated_time = sim.time;
   rep.particles = sim.particles.size();
   rep.pile = measure_pile(sim.particles.x, sim.particles.radius, 0, 0, 0, soil.mean_diameter(), spec.pile);
+  // A fill that keeps the tube's shape has no angle of repose: the flank fit would measure the
+  // slope of the column's top (a few degrees) and pass it off as an angle.
+  const double column_extent = 0.5 * spec.cylinder_diameter + soil.max_diameter();
+  if (rep.pile.valid_flanks > 0 && rep.pile.mean_extent < column_extent) {
+    char b[400];
+    std::snprintf(b, sizeof b,
+                  "lab aor: the fill stood as a column: the pile reaches %.4g m from the axis on average, within the "
+                  "tube's radius plus one d_max (%.4g m), so it has no angle of repose (the flank fit would give %.3g deg); "
+                  "the cohesion (surface_energy) is too strong for this particle size",
+                  rep.pile.mean_extent, column_extent, rep.pile.angle_deg);
+    throw LabError(b);
+  }
   rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return rep;
 }

@@ -40,6 +40,15 @@ TEST_CASE("tiny AoR: a sensible angle, higher with more rolling friction", "[lab
   CHECK(hi.pile.angle_deg > lo.pile.angle_deg + 2.0);
 }
 
+TEST_CASE("tiny AoR: a fill that stands as a column is refused, not measured", "[lab][aor]") {
+  // Strong cohesion for 6 mm grains (pull-off ~ 1.5 pi gamma R* = 0.35 N, 170 times a grain's
+  // weight): the fill keeps the tube's shape when it is lifted, and has no angle of repose.
+  lab::AorSpec s = tiny("aor_tiny.toml").aor;
+  s.soil.layer.soil_soil.surface_energy = 50.0;
+  dem::Simulation sim;
+  CHECK_THROWS_WITH(lab::run_aor(s, sim), Catch::Contains("stood as a column") && Catch::Contains("no angle of repose"));
+}
+
 TEST_CASE("tiny shear: the servo holds the platen stress near the target while shearing", "[lab][shear]") {
   lab::ShearSpec s = tiny("shear_tiny.toml").shear;
   dem::Simulation sim;

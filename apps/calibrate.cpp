@@ -1,0 +1,337 @@
+#include "apps/calibrate.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <unistd.h>
+
+#include "apps/case_reader.hpp"
+#include "apps/lab_case.hpp"
+#include "calibration/designs.hpp"
+#include "calibration/doe_report.hpp"
+#include "calibration/inverse.hpp"
+#include "calibration/regression.hpp"
+
+namespace trench::apps {
+
+namespace fs = std::filesystem;
+using nlohmann::ordered_json;
+using cases::CaseError;
+
+namespace {
+
+// [lab.soil] keys a factor may set, each with the smallest value it admits.
+struct KeyRule {
+  const char* key;
+  double min;
+  bool strict;   // value must be > min (else >= min)
+};
+constexpr KeyRule kKeys[] = {
+    {"density", 0, true},           {"shear_modulus", 0, true},
+    {"youngs_modulus", 0, true},    {"restitution", 0, true},
+    {"static_friction", 0, false},  {"rolling_friction", 0, false},
+    {"rolling_damping", 0, false},  {"surface_energy", 0, false},
+    {"bond_normal_stiffness", 0, true}, {"bond_shear_stiffness", 0, true},
+    {"bond_normal_strength", 0, true},  {"bond_shear_strength", 0, true},
+    {"bond_disk_scale", 0, true},   {"steel_restitution", 0, true},
+    {"steel_static_friction", 0, false}, {"steel_rolling_friction", 0, false},
+    {"steel_surface_energy", 0, false},
+};
+
+const KeyRule* rule_for(const std::string& key) {
+  for (const auto& k : kKeys)
+    if (key == k.key) return &k;
+  return nullptr;
+}
+
+std::string fnv1a_hex(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+std::vector<double> natural_of(const CalibrationPlan& plan, const Eigen::VectorXd& coded) {
+  std::vector<double> v;
+  for (std::size_t j = 0; j < plan.factors.size(); ++j)
+    v.push_back(plan.factors[j].centre() + coded[static_cast<Eigen::Index>(j)] * plan.factors[j].half_range());
+  return v;
+}
+
+void write_text_atomic(const fs::path& dir, const std::string& name, const std::string& text) {
+  fs::create_directories(dir);
+  const fs::path tmp = dir / (name + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream f(tmp);
+    if (!(f << text)) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, dir / name);
+}
+
+// Loads the case text as a lab case (through a temporary file), so a design point is checked
+// exactly as the DEM run will read it.
+void check_case_text(const std::string& text, const std::string& test, const std::string& what) {
+  const fs::path tmp = fs::temp_directory_path() / ("trench_calibrate_check_" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream f(tmp);
+    f << text;
+  }
+  try {
+    cases::LabCase lc;
+    cases::load_lab_case(tmp.string(), lc, test);
+  } catch (const std::exception& e) {
+    fs::remove(tmp);
+    throw CaseError(what + ": " + e.what());
+  }
+  fs::remove(tmp);
+}
+
+}  // namespace
+
+CalibrationPlan load_calibration_plan(const std::string& path) {
+  CalibrationPlan p;
+  p.path = path;
+  toml::table root = cases::parse_file(path);
+  cases::TableReader top(root, path, "top level");
+  const toml::table* t = top.subtable("calibration");
+  if (!t) throw CaseError(path + ": missing [calibration] table");
+  top.finish();
+  cases::TableReader r(*t, path, "calibration");
+  p.test = r.string("test");
+  if (p.test != "aor" && p.test != "shear") r.fail("test", "\"aor\" or \"shear\"");
+  p.response = p.test == "aor" ? "angle_deg" : "shear_strength_kPa";
+  const std::string base = r.string("base_case");
+  p.base_case = (fs::path(path).parent_path() / base).lexically_normal().string();
+  if (!fs::is_regular_file(p.base_case)) r.fail("base_case", "a lab case file (relative to the plan): " + p.base_case + " does not exist");
+  p.design = r.string("design", "ccd");
+  if (p.design != "ccd" && p.design != "bbd") r.fail("design", "\"ccd\" or \"bbd\"");
+  const long long cp = r.integer("centre_points", p.centre_points);
+  if (cp < 1 || cp > 10) r.fail("centre_points", "an integer in [1, 10] (the pure error needs replicates)");
+  p.centre_points = static_cast<int>(cp);
+  const long long w = r.integer("workers", p.workers);
+  if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
+  p.workers = static_cast<int>(w);
+
+  const toml::array* fa = r.array_of_tables("factors");
+  if (!fa) r.fail("factors", "[[calibration.factors]] tables (2 to 6)");
+  std::set<std::string> names, keys;
+  int k = 0;
+  for (const auto& node : *fa) {
+    cases::TableReader fr(*node.as_table(), path, "calibration.factors[" + std::to_string(k++) + "]");
+    CalibrationFactor f;
+    f.name = fr.string("name");
+    f.key = fr.string("key");
+    if (!rule_for(f.key)) fr.fail("key", "a [lab.soil] key (static_friction, rolling_friction, surface_energy, bond_*, steel_*, ...)");
+    f.low = fr.number("low");
+    f.high = fr.number("high");
+    if (!(std::isfinite(f.low) && std::isfinite(f.high) && f.high > f.low)) fr.fail("high", "a finite range with low < high");
+    if (!names.insert(f.name).second) fr.fail("name", "a name not used by another factor");
+    if (!keys.insert(f.key).second) fr.fail("key", "a key not set by another factor");
+    fr.finish();
+    p.factors.push_back(f);
+  }
+  if (p.factors.size() < 2 || p.factors.size() > 6) r.fail("factors", "2 to 6 [[calibration.factors]]");
+  if (p.design == "bbd" && p.factors.size() < 3) r.fail("design", "\"ccd\" with 2 factors (Box-Behnken needs 3 or more)");
+
+  const toml::array* ta = r.array_of_tables("targets");
+  if (!ta) r.fail("targets", "[[calibration.targets]] tables (layer, value)");
+  k = 0;
+  for (const auto& node : *ta) {
+    cases::TableReader tr(*node.as_table(), path, "calibration.targets[" + std::to_string(k++) + "]");
+    CalibrationTarget tg;
+    tg.layer = tr.string("layer");
+    if (tg.layer != "surface" && tg.layer != "middle" && tg.layer != "deep") tr.fail("layer", "\"surface\", \"middle\" or \"deep\"");
+    tg.value = tr.number("value");
+    if (!std::isfinite(tg.value)) tr.fail("value", "a finite target");
+    tr.finish();
+    p.targets.push_back(tg);
+  }
+  if (p.targets.empty()) r.fail("targets", "at least one [[calibration.targets]]");
+  r.finish();
+
+  // The base case, and every design point, must be valid lab cases.
+  {
+    cases::LabCase lc;
+    cases::load_lab_case(p.base_case, lc, p.test);
+    p.base_seed = static_cast<long long>(lc.soil.seed);
+  }
+  const Eigen::MatrixXd D = plan_design(p);
+  for (Eigen::Index i = 0; i < D.rows(); ++i) {
+    const std::vector<double> v = natural_of(p, D.row(i).transpose());
+    for (std::size_t j = 0; j < v.size(); ++j) {
+      const KeyRule* kr = rule_for(p.factors[j].key);
+      if (kr->strict ? !(v[j] > kr->min) : !(v[j] >= kr->min))
+        throw CaseError(path + ": [calibration] factor " + p.factors[j].name + " (" + p.factors[j].key + "): design point " +
+                        std::to_string(i + 1) + " sets " + fmt(v[j]) + ", expected " + (kr->strict ? "> " : ">= ") +
+                        fmt(kr->min) + " (narrow the range: a CCD's axial points lie at +-" +
+                        fmt(calibration::rotatable_alpha(static_cast<int>(p.factors.size()))) + " half-ranges)");
+    }
+    check_case_text(point_case_text(p, v, "", p.base_seed + i), p.test, path + ": design point " + std::to_string(i + 1));
+  }
+  return p;
+}
+
+Eigen::MatrixXd plan_design(const CalibrationPlan& plan) {
+  const int k = static_cast<int>(plan.factors.size());
+  return plan.design == "ccd" ? calibration::central_composite(k, plan.centre_points)
+                              : calibration::box_behnken(k, plan.centre_points);
+}
+
+std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural, const std::string& layer,
+                            long long seed) {
+  toml::table root = cases::parse_file(plan.base_case);
+  toml::table* lab = root["lab"].as_table();
+  if (!lab) throw CaseError(plan.base_case + ": missing [lab] table");
+  if (!layer.empty()) lab->insert_or_assign("layer", layer);
+  if (seed >= 0) lab->insert_or_assign("seed", static_cast<int64_t>(seed));
+  if (!lab->contains("soil")) lab->insert("soil", toml::table{});
+  toml::table* soil = (*lab)["soil"].as_table();
+  if (!soil) throw CaseError(plan.base_case + ": [lab] soil must be a table");
+  for (std::size_t j = 0; j < plan.factors.size(); ++j) soil->insert_or_assign(plan.factors[j].key, natural[j]);
+  std::ostringstream os;
+  os << "# written by trench-simulation calibrate from " << plan.base_case << "\n" << root << "\n";
+  return os.str();
+}
+
+ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate) {
+  const Eigen::MatrixXd D = plan_design(plan);
+  const int n = static_cast<int>(D.rows()), k = static_cast<int>(plan.factors.size());
+  std::vector<std::string> names;
+  for (const auto& f : plan.factors) names.push_back(f.name);
+
+  auto job_for = [&](const std::string& label, const std::vector<double>& v, const std::string& layer, long long seed) {
+    PointJob j;
+    j.label = label;
+    j.case_text = point_case_text(plan, v, layer, seed);
+    j.hash = fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
+    return j;
+  };
+
+  // 1. the design
+  std::vector<PointJob> jobs;
+  for (int i = 0; i < n; ++i) jobs.push_back(job_for("design " + std::to_string(i + 1), natural_of(plan, D.row(i).transpose()), "", plan.base_seed + i));
+  const std::vector<PointResult> res = evaluate(jobs);
+  Eigen::VectorXd y(n);
+  for (int i = 0; i < n; ++i) y[i] = res[static_cast<std::size_t>(i)].response;
+
+  std::ostringstream csv;
+  csv << "run";
+  for (const auto& f : plan.factors) csv << "," << f.name << "_coded";
+  for (const auto& f : plan.factors) csv << "," << f.key;
+  csv << "," << plan.response << ",cached,wall_s,run_dir\n";
+  for (int i = 0; i < n; ++i) {
+    csv << i + 1;
+    for (int j = 0; j < k; ++j) csv << "," << fmt(D(i, j));
+    for (double v : natural_of(plan, D.row(i).transpose())) csv << "," << fmt(v);
+    const auto& r = res[static_cast<std::size_t>(i)];
+    csv << "," << fmt(r.response) << "," << (r.cached ? 1 : 0) << "," << fmt(r.wall_seconds) << "," << r.run_dir << "\n";
+  }
+  write_text_atomic(out_dir, "design.csv", csv.str());
+
+  // 2. the response surface
+  const calibration::FitResult fit = calibration::fit_polynomial(D, y, calibration::ModelKind::quadratic, names);
+  calibration::FitRequest freq;
+  freq.response = plan.response;
+  ordered_json fit_j = calibration::fit_to_json(fit, freq);
+
+  // 3. one solution per target, verified by a DEM run
+  std::vector<PointJob> vjobs;
+  std::vector<calibration::InverseResult> inv;
+  for (const auto& tg : plan.targets) {
+    calibration::InverseResult ir = calibration::inverse_solve(fit.model, tg.value);
+    inv.push_back(ir);
+    vjobs.push_back(job_for("verify " + tg.layer, natural_of(plan, ir.closest.x), tg.layer,
+                            plan.base_seed + 1000 + static_cast<long long>(vjobs.size())));
+  }
+  const std::vector<PointResult> vres = evaluate(vjobs);
+
+  ordered_json sol = ordered_json::array();
+  std::ostringstream params, md;
+  params << "# Per-layer parameters calibrated by `trench-simulation calibrate --plan " << plan.path << "`\n"
+         << "# (" << plan.test << ", " << plan.design << ", " << n << " DEM runs + " << vjobs.size()
+         << " verification runs). Values of the calibrated [lab.soil] keys; the others are the base case's.\n";
+  double worst = 0;
+  for (std::size_t t = 0; t < plan.targets.size(); ++t) {
+    const auto& tg = plan.targets[t];
+    const auto& ir = inv[t];
+    const std::vector<double> v = natural_of(plan, ir.closest.x);
+    const double verified = vres[t].response;
+    const double err = (verified - tg.value) / tg.value;
+    worst = std::max(worst, std::abs(err));
+    ordered_json s;
+    s["layer"] = tg.layer;
+    s["target"] = tg.value;
+    s["reachable_in_box"] = ir.reachable();
+    s["solutions_found"] = ir.solutions.size();
+    s["coded"] = std::vector<double>(ir.closest.x.data(), ir.closest.x.data() + ir.closest.x.size());
+    ordered_json nat;
+    for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
+    s["settings"] = nat;
+    s["predicted"] = ir.closest.predicted;
+    s["verified"] = verified;
+    s["verification_error"] = err;
+    s["verification_run"] = vres[t].run_dir;
+    sol.push_back(s);
+    params << "\n[layers." << tg.layer << "]   # target " << plan.response << " = " << fmt(tg.value) << ", DEM "
+           << fmt(verified) << " (" << fmt(100 * err) << " %)\n";
+    for (int j = 0; j < k; ++j) params << plan.factors[static_cast<std::size_t>(j)].key << " = " << fmt(v[static_cast<std::size_t>(j)]) << "\n";
+  }
+
+  ordered_json j;
+  j["plan"] = plan.path;
+  j["test"] = plan.test;
+  j["base_case"] = plan.base_case;
+  j["response"] = plan.response;
+  j["design"] = plan.design;
+  j["runs"] = n;
+  j["runs_cached"] = std::count_if(res.begin(), res.end(), [](const PointResult& r) { return r.cached; });
+  ordered_json fj = ordered_json::array();
+  for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
+  j["factors"] = fj;
+  j["fit"] = fit_j;
+  j["solutions"] = sol;
+  j["worst_verification_error"] = worst;
+  j["bar"] = 0.03;
+  j["bar_met"] = worst <= 0.03;
+  j["version"] = TRENCH_VERSION;
+
+  md << "# Calibration report: " << plan.test << " (" << plan.response << ")\n\n"
+     << "Plan `" << plan.path << "`, base case `" << plan.base_case << "`, " << plan.design << " design, " << n
+     << " DEM runs (" << j["runs_cached"].get<long long>() << " from the cache), quadratic fit in coded units.\n\n"
+     << "| factor | key | low | high |\n|---|---|---|---|\n";
+  for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt(f.low) << " | " << fmt(f.high) << " |\n";
+  md << "\nDesign run i has the seed " << plan.base_seed << " + i (centre replicates are new packings); the "
+     << "verification of target t the seed " << plan.base_seed << " + 1000 + t.\n";
+  md << "\nFit: R² " << fmt(fit.r2) << ", adjusted " << fmt(fit.adj_r2) << ", predicted " << fmt(fit.pred_r2) << ", model p "
+     << fmt(fit.model_p);
+  if (fit.lack_of_fit) md << ", lack of fit p " << fmt(fit.lack_of_fit->p);
+  md << "; responses " << fmt(y.minCoeff()) << " to " << fmt(y.maxCoeff()) << ".\n\n"
+     << "| layer | target | reachable in the box | settings | predicted | DEM verification | error |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& s : sol) {
+    std::string st;
+    for (const auto& [key, val] : s["settings"].items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+    md << "| " << s["layer"].get<std::string>() << " | " << fmt(s["target"]) << " | " << (s["reachable_in_box"].get<bool>() ? "yes" : "no")
+       << " | " << st << " | " << fmt(s["predicted"]) << " | " << fmt(s["verified"]) << " | "
+       << fmt(100 * s["verification_error"].get<double>()) << " % |\n";
+  }
+  md << "\nWorst verification error " << fmt(100 * worst) << " % (bar 3 %: " << (worst <= 0.03 ? "met" : "missed") << ").\n";
+
+  calibration::write_json_atomic(out_dir, "calibration.json", j);
+  write_text_atomic(out_dir, "parameters.toml", params.str());
+  write_text_atomic(out_dir, "REPORT.md", md.str());
+  return j;
+}
+
+}  // namespace trench::apps

@@ -1,0 +1,88 @@
+#pragma once
+// The calibration pipeline behind `trench-simulation calibrate --plan FILE.toml --out DIR`
+// (issue #5 §3): a response-surface design over [lab.soil] parameters of a lab case, one DEM lab
+// test per design point, a quadratic fit in coded units, an inverse solve for each layer's target,
+// and a verification run at each solution. The DEM runs are behind an evaluator (apps/
+// cmd_calibrate.cpp runs them as child processes, several at once, each cached under the hash of
+// its case file), so the pipeline itself is tested with a closed-form response.
+//
+// Plan file (strict TOML, every error names the file, line and key):
+//
+//   [calibration]
+//   test = "aor"                 # "aor" (response angle_deg) or "shear" (shear_strength_kPa)
+//   base_case = "FILE.toml"      # a lab case (relative to the plan); points override [lab.soil]
+//   design = "ccd"               # "ccd" (rotatable central composite) or "bbd" (Box-Behnken)
+//   centre_points = 3
+//   workers = 2                  # DEM runs at once (each on one thread)
+//   [[calibration.factors]]      # 2 to 6 of them
+//   name = "X3"  key = "rolling_friction"  low = 0.1  high = 0.3    # a [lab.soil] key, natural units
+//   [[calibration.targets]]      # one per layer
+//   layer = "surface"  value = 28.34
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+namespace trench::apps {
+
+struct CalibrationFactor {
+  std::string name, key;   // label (X3) and the [lab.soil] key it sets
+  double low = 0, high = 0;
+  double centre() const { return 0.5 * (low + high); }
+  double half_range() const { return 0.5 * (high - low); }
+};
+
+struct CalibrationTarget {
+  std::string layer;
+  double value = 0;
+};
+
+struct CalibrationPlan {
+  std::string path, test, base_case, response, design;
+  int centre_points = 3, workers = 1;
+  long long base_seed = 1;   // the base case's [lab] seed
+  std::vector<CalibrationFactor> factors;
+  std::vector<CalibrationTarget> targets;
+};
+
+/// Reads and checks a plan (CaseError naming the file, line and key). Also loads the base case
+/// (it must be a valid lab case with a [lab.<test>] table) and checks that every design point's
+/// settings are valid values of their keys (no negative friction at a CCD axial point).
+CalibrationPlan load_calibration_plan(const std::string& path);
+
+/// One DEM lab test to run: the case file's text (the base case with the point's [lab.soil]
+/// settings, and for a verification the target's layer) and its hash, the cache key.
+struct PointJob {
+  std::string label;       // "design 7" or "verify surface"
+  std::string case_text;
+  std::string hash;        // fnv1a of test, case text and version
+};
+struct PointResult {
+  double response = 0;
+  bool cached = false;
+  double wall_seconds = 0;
+  std::string run_dir;     // where its outputs are
+};
+/// Runs a batch (in parallel if it can); throws std::runtime_error naming the failed job(s).
+using Evaluator = std::function<std::vector<PointResult>(const std::vector<PointJob>&)>;
+
+/// The coded design of the plan (rows = runs).
+Eigen::MatrixXd plan_design(const CalibrationPlan& plan);
+
+/// The lab case text for one point: natural values of the factors in plan order; `layer` empty
+/// keeps the base case's layer; `seed` >= 0 replaces the base case's [lab] seed. The pipeline
+/// gives design run i (0-based) the seed base_seed + i, so that the centre replicates are new
+/// packings and estimate the DEM's scatter (the pure error), and verification t the seed
+/// base_seed + 1000 + t: a verification is a fresh packing, not a replay of a design run.
+std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural,
+                            const std::string& layer = "", long long seed = -1);
+
+/// The whole pipeline; writes DIR/design.csv, DIR/calibration.json, DIR/parameters.toml and
+/// DIR/REPORT.md (each atomically) and returns calibration.json's content.
+nlohmann::ordered_json run_calibration(const CalibrationPlan& plan, const std::filesystem::path& out_dir,
+                                       const Evaluator& evaluate);
+
+}  // namespace trench::apps

@@ -1,0 +1,168 @@
+// The calibration pipeline (apps/calibrate.hpp) with a closed-form response in place of the DEM:
+// a quadratic in the [lab.soil] settings written into each point's case file, so the design, the
+// case texts, the fit, the inverse solve and the verification are all checked end to end.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include "apps/calibrate.hpp"
+#include "apps/case_reader.hpp"
+
+namespace fs = std::filesystem;
+using trench::apps::CalibrationPlan;
+using trench::apps::PointJob;
+using trench::apps::PointResult;
+
+namespace {
+
+struct Dir {
+  fs::path p;
+  Dir() {
+    p = fs::temp_directory_path() / ("trench_calibrate_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    fs::copy_file(fs::path(TRENCH_SOURCE_DIR) / "cases/lab/aor_tiny.toml", p / "base.toml");
+  }
+  ~Dir() { fs::remove_all(p); }
+  fs::path plan(const std::string& factors, const std::string& extra = "", double deep_target = 36.0) const {
+    std::ofstream(p / "plan.toml") << "[calibration]\ntest = \"aor\"\nbase_case = \"base.toml\"\ndesign = \"ccd\"\n"
+                                      "centre_points = 2\n" << extra << factors
+                                   << "[[calibration.targets]]\nlayer = \"surface\"\nvalue = 30.0\n"
+                                      "[[calibration.targets]]\nlayer = \"deep\"\nvalue = " << deep_target << "\n";
+    return p / "plan.toml";
+  }
+};
+
+const char* kFactors = R"(
+[[calibration.factors]]
+name = "X3"
+key = "rolling_friction"
+low = 0.1
+high = 0.3
+[[calibration.factors]]
+name = "X5"
+key = "steel_static_friction"
+low = 0.3
+high = 0.5
+[[calibration.factors]]
+name = "X7"
+key = "surface_energy"
+low = 5
+high = 15
+)";
+
+// The closed-form "DEM": a quadratic in the natural settings.
+double response(double rf, double mu, double g) { return 20 + 30 * rf + 8 * mu + 0.4 * g + 40 * rf * rf - 0.01 * g * g + 2 * rf * g; }
+
+PointResult evaluate_one(const PointJob& j, std::vector<std::string>* layers) {
+  toml::table t = toml::parse(j.case_text);
+  const toml::table& soil = *t["lab"]["soil"].as_table();
+  if (layers) layers->push_back(t["lab"]["layer"].value_or(std::string()));
+  PointResult r;
+  r.response = response(soil["rolling_friction"].value_or(-1.0), soil["steel_static_friction"].value_or(-1.0),
+                        soil["surface_energy"].value_or(-1.0));
+  r.run_dir = "runs/" + j.hash;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("calibrate_pipeline_recovers_the_targets_of_a_closed_form_response", "[calibration][apps]") {
+  Dir d;
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors).string());
+  REQUIRE(plan.factors.size() == 3);
+  CHECK(trench::apps::plan_design(plan).rows() == 8 + 6 + 2);
+  std::vector<std::string> verify_layers;
+  std::vector<long long> seeds;
+  int batches = 0;
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    ++batches;
+    for (const auto& job : jobs) {
+      CHECK(job.hash.size() == 16);
+      seeds.push_back(toml::parse(job.case_text)["lab"]["seed"].value_or(-1LL));
+      out.push_back(evaluate_one(job, batches == 2 ? &verify_layers : nullptr));
+    }
+    return out;
+  });
+  CHECK(batches == 2);   // the design, then the verifications
+  CHECK(verify_layers == std::vector<std::string>{"surface", "deep"});
+  CHECK(seeds.size() == 16 + 2);
+  CHECK(seeds.front() == plan.base_seed);
+  CHECK(seeds[15] == plan.base_seed + 15);        // design runs: base + i
+  CHECK(seeds[16] == plan.base_seed + 1000);      // verifications: base + 1000 + t
+  CHECK(seeds[17] == plan.base_seed + 1001);
+  CHECK(j["fit"]["r2"].get<double>() > 1 - 1e-12);   // the quadratic is exact
+  REQUIRE(j["solutions"].size() == 2);
+  for (const auto& s : j["solutions"]) {
+    CHECK(s["reachable_in_box"].get<bool>());
+    CHECK(std::abs(s["verification_error"].get<double>()) < 1e-8);
+    const auto& st = s["settings"];
+    CHECK(response(st["rolling_friction"], st["steel_static_friction"], st["surface_energy"]) ==
+          Approx(s["target"].get<double>()).epsilon(1e-8));
+  }
+  CHECK(j["bar_met"].get<bool>());
+  for (const char* f : {"design.csv", "calibration.json", "parameters.toml", "REPORT.md"}) CHECK(fs::exists(d.p / "out" / f));
+  // the parameter fragment is TOML with one table per layer
+  const toml::table params = toml::parse_file((d.p / "out" / "parameters.toml").string());
+  CHECK(params["layers"]["surface"]["surface_energy"].is<double>());
+  CHECK(params["layers"]["deep"]["rolling_friction"].is<double>());
+}
+
+TEST_CASE("calibrate_reports_a_target_outside_the_box_as_unreachable", "[calibration][apps]") {
+  Dir d;
+  // the response is at least 28.55 in the box (all factors low): 26 cannot be hit
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors, "", 26.0).string());
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) out.push_back(evaluate_one(job, nullptr));
+    return out;
+  });
+  CHECK(j["solutions"][0]["reachable_in_box"].get<bool>());
+  CHECK_FALSE(j["solutions"][1]["reachable_in_box"].get<bool>());
+  CHECK(j["solutions"][1]["verified"].get<double>() == Approx(28.55).epsilon(1e-6));   // the closest corner
+  CHECK_FALSE(j["bar_met"].get<bool>());
+}
+
+TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {
+  Dir d;
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors).string());
+  const std::string a = trench::apps::point_case_text(plan, {0.2, 0.4, 10});
+  CHECK(a == trench::apps::point_case_text(plan, {0.2, 0.4, 10}));
+  CHECK(a != trench::apps::point_case_text(plan, {0.2, 0.4, 10.5}));
+  CHECK(a != trench::apps::point_case_text(plan, {0.2, 0.4, 10}, "deep"));
+  CHECK(a != trench::apps::point_case_text(plan, {0.2, 0.4, 10}, "", 7));
+  const toml::table t = toml::parse(trench::apps::point_case_text(plan, {0.2, 0.4, 10}, "", 7));
+  CHECK(t["lab"]["seed"].value_or(0) == 7);
+}
+
+TEST_CASE("calibrate_plan_errors_name_the_key", "[calibration][apps]") {
+  Dir d;
+  auto err = [&](const std::string& factors, const std::string& extra = "") {
+    try {
+      trench::apps::load_calibration_plan(d.plan(factors, extra).string());
+    } catch (const trench::cases::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // a CCD axial point at a negative surface energy
+  std::string f = kFactors;
+  f.replace(f.find("low = 5"), 7, "low = 1");
+  CHECK_THAT(err(f), Catch::Contains("X7") && Catch::Contains("surface_energy") && Catch::Contains("axial"));
+  f = kFactors;
+  f.replace(f.find("\"surface_energy\""), 16, "\"surface_energi\"");
+  CHECK_THAT(err(f), Catch::Contains("key") && Catch::Contains("plan.toml"));
+  f = kFactors;
+  f.replace(f.find("high = 15"), 9, "high = 4");
+  CHECK_THAT(err(f), Catch::Contains("low < high"));
+  CHECK_THAT(err(kFactors, "workers = 0\n"), Catch::Contains("workers"));
+  CHECK_THAT(err(kFactors, "colour = 1\n"), Catch::Contains("colour"));
+}
