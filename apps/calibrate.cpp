@@ -120,6 +120,12 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   const long long cp = r.integer("centre_points", p.centre_points);
   if (cp < 1 || cp > 10) r.fail("centre_points", "an integer in [1, 10] (the pure error needs replicates)");
   p.centre_points = static_cast<int>(cp);
+  if (p.test == "shear") {
+    const double sn = r.positive("normal_stress_kPa", 100.0);
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", sn);
+    p.response_at = b;
+  }
   const long long w = r.integer("workers", p.workers);
   if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
   p.workers = static_cast<int>(w);
@@ -166,6 +172,11 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     cases::LabCase lc;
     cases::load_lab_case(p.base_case, lc, p.test);
     p.base_seed = static_cast<long long>(lc.soil.seed);
+    if (p.test == "shear") {
+      bool found = false;
+      for (double s : lc.shear.normal_stress) found = found || std::abs(s / 1e3 - std::stod(p.response_at)) < 1e-9;
+      if (!found) r.fail("normal_stress_kPa", "one of the base case's normal_stress_kPa (" + p.base_case + ")");
+    }
   }
   const Eigen::MatrixXd D = plan_design(p);
   for (Eigen::Index i = 0; i < D.rows(); ++i) {

@@ -14,6 +14,7 @@
 //   design = "ccd"               # "ccd" (rotatable central composite) or "bbd" (Box-Behnken)
 //   centre_points = 3
 //   workers = 2                  # DEM runs at once (each on one thread)
+//   normal_stress_kPa = 100      # shear: the normal stress whose peak is the response (in the base case's list)
 //   [[calibration.factors]]      # 2 to 6 of them
 //   name = "X3"  key = "rolling_friction"  low = 0.1  high = 0.3    # a [lab.soil] key, natural units
 //   [[calibration.targets]]      # one per layer
@@ -42,6 +43,7 @@ struct CalibrationTarget {
 
 struct CalibrationPlan {
   std::string path, test, base_case, response, design;
+  std::string response_at;   // shear: the normal stress (kPa, as `lab shear` keys it) whose peak is the response
   int centre_points = 3, workers = 1;
   long long base_seed = 1;   // the base case's [lab] seed
   std::vector<CalibrationFactor> factors;

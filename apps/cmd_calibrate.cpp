@@ -12,6 +12,11 @@
 
 #include "apps/calibrate.hpp"
 #include "apps/case_reader.hpp"
+#include "apps/cmd_lab.hpp"
+
+#ifdef TRENCH_HAVE_MPI
+#include <mpi.h>
+#endif
 
 extern char** environ;
 
@@ -23,12 +28,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double read_response(const fs::path& summary, const std::string& key) {
+// The response in a lab summary: `angle_deg`, or `shear_strength_kPa` at one normal stress.
+double read_response(const fs::path& summary, const CalibrationPlan& plan) {
   std::ifstream f(summary);
   const nlohmann::json j = nlohmann::json::parse(f);
-  if (!j.contains(key) || !j[key].is_number())
-    throw std::runtime_error(summary.string() + ": no number '" + key + "'");
-  return j[key].get<double>();
+  const std::string& key = plan.response;
+  if (!j.contains(key)) throw std::runtime_error(summary.string() + ": no '" + key + "'");
+  const nlohmann::json& v = plan.response_at.empty() ? j[key] : j[key].value(plan.response_at, nlohmann::json());
+  if (!v.is_number())
+    throw std::runtime_error(summary.string() + ": no number '" + key + (plan.response_at.empty() ? "" : "' at '" + plan.response_at) + "'");
+  return v.get<double>();
 }
 
 // Runs the jobs as child processes of this executable, at most `workers` at once.
@@ -41,7 +50,7 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
     const fs::path dir = out_dir / "runs" / jobs[i].hash;
     res[i].run_dir = fs::relative(dir, out_dir).string();
     if (fs::exists(dir / "out" / "summary.json")) {
-      res[i].response = read_response(dir / "out" / "summary.json", plan.response);
+      res[i].response = read_response(dir / "out" / "summary.json", plan);
       res[i].cached = true;
       std::fprintf(stderr, "calibrate: %s: %s = %.6g (cached, %s)\n", jobs[i].label.c_str(), plan.response.c_str(),
                    res[i].response, res[i].run_dir.c_str());
@@ -97,7 +106,7 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
       std::fprintf(stderr, "calibrate: %s FAILED (%s)\n", jobs[i].label.c_str(), (dir / "log.txt").c_str());
       continue;
     }
-    res[i].response = read_response(dir / "out" / "summary.json", plan.response);
+    res[i].response = read_response(dir / "out" / "summary.json", plan);
     const double el = std::chrono::duration<double>(clock::now() - t0).count();
     const double eta = el / static_cast<double>(done) * static_cast<double>(todo.size() - done);
     std::fprintf(stderr, "calibrate: [%zu/%zu] %s: %s = %.6g (%.0f s)  elapsed %.0f s  ETA %.0f s\n", done, todo.size(),
@@ -111,6 +120,132 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
   return res;
 }
 
+// One job in this process (an MPI worker rank): the same case file, output folder and code
+// (run_lab_aor / run_lab_shear, one thread, no pictures) as the child process `lab <test>`.
+// Its output goes to the run's log.txt.
+bool run_in_process(const PointJob& job, const CalibrationPlan& plan, const fs::path& out_dir, double& response) {
+  const fs::path dir = out_dir / "runs" / job.hash;
+  fs::create_directories(dir);
+  fs::remove_all(dir / "out");
+  fs::remove_all(dir / "out.partial");
+  {
+    std::ofstream f(dir / "case.toml");
+    f << job.case_text;
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int saved_out = ::dup(1), saved_err = ::dup(2);
+  const int log = ::open((dir / "log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (log >= 0) {
+    ::dup2(log, 1);
+    ::dup2(log, 2);
+    ::close(log);
+  }
+  bool ok = false;
+  try {
+    const std::string cs = (dir / "case.toml").string(), od = (dir / "out").string();
+    const int rc = plan.test == "aor" ? run_lab_aor(cs, od, 1, false) : run_lab_shear(cs, od, 1, false);
+    ok = rc == 0 && fs::exists(dir / "out" / "summary.json");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::dup2(saved_out, 1);
+  ::dup2(saved_err, 2);
+  ::close(saved_out);
+  ::close(saved_err);
+  if (ok) response = read_response(dir / "out" / "summary.json", plan);
+  return ok;
+}
+
+#ifdef TRENCH_HAVE_MPI
+bool launched_by_mpirun() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+constexpr int kTagJob = 1, kTagResult = 2, kTagStop = 3;
+
+void send_string(const std::string& s, int dest, int tag) {
+  MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, dest, tag, MPI_COMM_WORLD);
+}
+
+// Rank 0: hands the jobs that are not cached to the worker ranks, one at a time each, and
+// gathers their responses. Results are in job order, whatever rank ran them.
+std::vector<PointResult> mpi_dispatch(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
+                                      const fs::path& out_dir, int size) {
+  std::vector<PointResult> res(jobs.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const fs::path dir = out_dir / "runs" / jobs[i].hash;
+    res[i].run_dir = fs::relative(dir, out_dir).string();
+    if (fs::exists(dir / "out" / "summary.json")) {
+      res[i].response = read_response(dir / "out" / "summary.json", plan);
+      res[i].cached = true;
+    } else {
+      todo.push_back(i);
+    }
+  }
+  std::size_t next = 0, done = 0;
+  std::vector<long long> on_rank(static_cast<std::size_t>(size), -1);
+  std::vector<std::string> failed;
+  auto hand_out = [&](int r) {
+    if (next >= todo.size()) return;
+    const std::size_t i = todo[next++];
+    on_rank[static_cast<std::size_t>(r)] = static_cast<long long>(i);
+    send_string(jobs[i].hash + "\n" + jobs[i].case_text, r, kTagJob);
+  };
+  for (int r = 1; r < size; ++r) hand_out(r);
+  while (done < todo.size()) {
+    double msg[3];   // ok, response, wall seconds
+    MPI_Status st;
+    MPI_Recv(msg, 3, MPI_DOUBLE, MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &st);
+    const int r = st.MPI_SOURCE;
+    const std::size_t i = static_cast<std::size_t>(on_rank[static_cast<std::size_t>(r)]);
+    ++done;
+    res[i].wall_seconds = msg[2];
+    if (msg[0] != 1.0) {
+      failed.push_back(jobs[i].label + " (rank " + std::to_string(r) + ", see " + (out_dir / res[i].run_dir / "log.txt").string() + ")");
+    } else {
+      res[i].response = msg[1];
+      std::fprintf(stderr, "calibrate: [%zu/%zu] %s: %s = %.6g (%.0f s, rank %d)\n", done, todo.size(), jobs[i].label.c_str(),
+                   plan.response.c_str(), res[i].response, res[i].wall_seconds, r);
+    }
+    hand_out(r);
+  }
+  if (!failed.empty()) {
+    std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
+    for (const auto& f : failed) m += "\n  " + f;
+    throw std::runtime_error(m);
+  }
+  return res;
+}
+
+// Worker ranks: run jobs until told to stop.
+void mpi_worker(const CalibrationPlan& plan, const fs::path& out_dir) {
+  for (;;) {
+    MPI_Status st;
+    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
+    int n = 0;
+    MPI_Get_count(&st, MPI_CHAR, &n);
+    std::string buf(static_cast<std::size_t>(n), '\0');
+    MPI_Recv(buf.data(), n, MPI_CHAR, 0, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (st.MPI_TAG == kTagStop) return;
+    const auto nl = buf.find('\n');
+    PointJob job;
+    job.hash = buf.substr(0, nl);
+    job.case_text = buf.substr(nl + 1);
+    const auto t0 = std::chrono::steady_clock::now();
+    double response = 0;
+    const bool ok = run_in_process(job, plan, out_dir, response);
+    double msg[3] = {ok ? 1.0 : 0.0, response, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+    MPI_Send(msg, 3, MPI_DOUBLE, 0, kTagResult, MPI_COMM_WORLD);
+  }
+}
+#endif
+
 }  // namespace
 
 int run_calibrate(const std::string& plan_path, const std::string& out_dir, int workers) {
@@ -118,6 +253,42 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
   const int w = workers > 0 ? workers : plan.workers;
   const fs::path out(out_dir);
   fs::create_directories(out / "runs");
+#ifdef TRENCH_HAVE_MPI
+  // Under mpirun: rank 0 runs the pipeline and hands the DEM runs to ranks 1..N-1, one at a time
+  // each (the same case files, hashes and cache as on one machine, so the same results); DIR must
+  // be on a file system all ranks share.
+  if (launched_by_mpirun()) {
+    MPI_Init(nullptr, nullptr);
+    int rank = 0, size = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (size > 1) {
+      int rc = 0;
+      if (rank == 0) {
+        std::fprintf(stderr, "calibrate: %s: %s design over %zu factors, %lld runs on %d MPI worker rank(s); cache %s\n",
+                     plan_path.c_str(), plan.design.c_str(), plan.factors.size(),
+                     static_cast<long long>(plan_design(plan).rows()), size - 1, (out / "runs").c_str());
+        try {
+          const auto j = run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) {
+            return mpi_dispatch(jobs, plan, out, size);
+          });
+          std::fprintf(stderr, "calibrate: worst verification error %.2f %% (bar 3 %%: %s); wrote %s\n",
+                       100 * j["worst_verification_error"].get<double>(), j["bar_met"].get<bool>() ? "met" : "missed",
+                       out_dir.c_str());
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "error: %s\n", e.what());
+          rc = 1;
+        }
+        for (int r = 1; r < size; ++r) send_string("", r, kTagStop);
+      } else {
+        mpi_worker(plan, out);
+      }
+      MPI_Finalize();
+      return rc;
+    }
+    MPI_Finalize();
+  }
+#endif
   std::fprintf(stderr, "calibrate: %s: %s design over %zu factors, %lld runs, %d at once; cache %s\n", plan_path.c_str(),
                plan.design.c_str(), plan.factors.size(), static_cast<long long>(plan_design(plan).rows()), w,
                (out / "runs").c_str());

@@ -23,6 +23,17 @@ find_package(assimp REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Catch2 2 REQUIRED)
 
+# Open MPI for `calibrate` across machines (issue #5): optional, the build works without it.
+option(TRENCH_WITH_MPI "calibrate can run under mpirun (needs libopenmpi-dev)" ON)
+if(TRENCH_WITH_MPI)
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    message(STATUS "MPI found: calibrate runs under mpirun")
+  else()
+    message(STATUS "MPI not found: calibrate runs on one machine only")
+  endif()
+endif()
+
 if(TRENCH_WITH_VTK)
   find_package(MPI QUIET COMPONENTS C)   # VTK 9.1's config refers to MPI::MPI_C
   find_package(VTK 9 REQUIRED COMPONENTS

@@ -14,6 +14,7 @@ jobs="${TRENCH_JOBS:-$(nproc)}"
 packages=(build-essential cmake ninja-build pkg-config
           libbullet-dev libeigen3-dev libassimp-dev libcgal-dev libvtk9-dev catch2
           libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libboost-math-dev libnlopt-cxx-dev
+          libopenmpi-dev openmpi-bin
           xvfb xauth fonts-dejavu-core)
 missing=()
 for p in "${packages[@]}"; do

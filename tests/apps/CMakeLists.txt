@@ -11,6 +11,16 @@ trench_add_test(apps_tests SOURCES ${APPS_TEST_SOURCES} LIBS trench_apps_core)
 trench_add_test(calibrate_tests SOURCES test_calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate.cpp
                 ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp LIBS trench_lab trench_apps_core trench_calibration LABELS calibration)
 
+# `calibrate` under mpirun gives what it gives on one machine: a tiny real calibration (9 + 1
+# DEM runs of a few seconds) twice. Only where the command is built with MPI and mpirun exists.
+find_program(TRENCH_MPIRUN mpirun)
+if(TARGET trench-simulation AND TRENCH_WITH_MPI AND MPI_CXX_FOUND AND TRENCH_MPIRUN)
+  add_test(NAME calibrate_mpi_matches_one_machine
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate_mpi.sh $<TARGET_FILE:trench-simulation>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/calibrate_mpi_work)
+  set_tests_properties(calibrate_mpi_matches_one_machine PROPERTIES LABELS "calibration;mpi" TIMEOUT 900)
+endif()
+
 # The trench run end to end (issue #4): a short trench in the default suite, and the embedded
 # default case (the README's main job, a few minutes) under the `validation` label.
 if(TARGET trench_apps_trench AND TARGET trench_viz)
