@@ -126,6 +126,9 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     std::snprintf(b, sizeof b, "%g", sn);
     p.response_at = b;
   }
+  const long long rp = r.integer("replicates", p.replicates);
+  if (rp < 1 || rp > 20) r.fail("replicates", "an integer in [1, 20] (DEM runs per point, each a new packing)");
+  p.replicates = static_cast<int>(rp);
   const long long w = r.integer("workers", p.workers);
   if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
   p.workers = static_cast<int>(w);
@@ -230,55 +233,76 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     return j;
   };
 
-  // 1. the design
+  // 1. the design, `replicates` times (replicate r of run i: seed base + i + 10000 r)
+  const int R = plan.replicates;
   std::vector<PointJob> jobs;
-  for (int i = 0; i < n; ++i) jobs.push_back(job_for("design " + std::to_string(i + 1), natural_of(plan, D.row(i).transpose()), "", plan.base_seed + i));
+  for (int r = 0; r < R; ++r)
+    for (int i = 0; i < n; ++i)
+      jobs.push_back(job_for("design " + std::to_string(i + 1) + (R > 1 ? "." + std::to_string(r + 1) : ""),
+                             natural_of(plan, D.row(i).transpose()), "", plan.base_seed + i + 10000LL * r));
   const std::vector<PointResult> res = evaluate(jobs);
-  Eigen::VectorXd y(n);
-  for (int i = 0; i < n; ++i) y[i] = res[static_cast<std::size_t>(i)].response;
+  Eigen::MatrixXd X(n * R, k);
+  Eigen::VectorXd y(n * R);
+  for (int r = 0; r < R; ++r)
+    for (int i = 0; i < n; ++i) {
+      X.row(r * n + i) = D.row(i);
+      y[r * n + i] = res[static_cast<std::size_t>(r * n + i)].response;
+    }
 
   std::ostringstream csv;
-  csv << "run";
+  csv << "run,replicate";
   for (const auto& f : plan.factors) csv << "," << f.name << "_coded";
   for (const auto& f : plan.factors) csv << "," << f.key;
   csv << "," << plan.response << ",cached,wall_s,run_dir\n";
-  for (int i = 0; i < n; ++i) {
-    csv << i + 1;
-    for (int j = 0; j < k; ++j) csv << "," << fmt(D(i, j));
-    for (double v : natural_of(plan, D.row(i).transpose())) csv << "," << fmt(v);
-    const auto& r = res[static_cast<std::size_t>(i)];
-    csv << "," << fmt(r.response) << "," << (r.cached ? 1 : 0) << "," << fmt(r.wall_seconds) << "," << r.run_dir << "\n";
-  }
+  for (int r = 0; r < R; ++r)
+    for (int i = 0; i < n; ++i) {
+      csv << i + 1 << "," << r + 1;
+      for (int j = 0; j < k; ++j) csv << "," << fmt(D(i, j));
+      for (double v : natural_of(plan, D.row(i).transpose())) csv << "," << fmt(v);
+      const auto& rr = res[static_cast<std::size_t>(r * n + i)];
+      csv << "," << fmt(rr.response) << "," << (rr.cached ? 1 : 0) << "," << fmt(rr.wall_seconds) << "," << rr.run_dir << "\n";
+    }
   write_text_atomic(out_dir, "design.csv", csv.str());
 
   // 2. the response surface
-  const calibration::FitResult fit = calibration::fit_polynomial(D, y, calibration::ModelKind::quadratic, names);
+  const calibration::FitResult fit = calibration::fit_polynomial(X, y, calibration::ModelKind::quadratic, names);
   calibration::FitRequest freq;
   freq.response = plan.response;
   ordered_json fit_j = calibration::fit_to_json(fit, freq);
 
-  // 3. one solution per target, verified by a DEM run
+  // 3. one solution per target, verified by the mean of `replicates` DEM runs (replicate r of
+  // target t: seed base + 1000 + t + 10000 r)
+  const std::size_t T = plan.targets.size();
   std::vector<PointJob> vjobs;
   std::vector<calibration::InverseResult> inv;
-  for (const auto& tg : plan.targets) {
-    calibration::InverseResult ir = calibration::inverse_solve(fit.model, tg.value);
-    inv.push_back(ir);
-    vjobs.push_back(job_for("verify " + tg.layer, natural_of(plan, ir.closest.x), tg.layer,
-                            plan.base_seed + 1000 + static_cast<long long>(vjobs.size())));
-  }
+  for (const auto& tg : plan.targets) inv.push_back(calibration::inverse_solve(fit.model, tg.value));
+  for (int r = 0; r < R; ++r)
+    for (std::size_t t = 0; t < T; ++t)
+      vjobs.push_back(job_for("verify " + plan.targets[t].layer + (R > 1 ? "." + std::to_string(r + 1) : ""),
+                              natural_of(plan, inv[t].closest.x), plan.targets[t].layer,
+                              plan.base_seed + 1000 + static_cast<long long>(t) + 10000LL * r));
   const std::vector<PointResult> vres = evaluate(vjobs);
 
   ordered_json sol = ordered_json::array();
   std::ostringstream params, md;
   params << "# Per-layer parameters calibrated by `trench-simulation calibrate --plan " << plan.path << "`\n"
-         << "# (" << plan.test << ", " << plan.design << ", " << n << " DEM runs + " << vjobs.size()
+         << "# (" << plan.test << ", " << plan.design << ", " << n * R << " DEM runs + " << vjobs.size()
          << " verification runs). Values of the calibrated [lab.soil] keys; the others are the base case's.\n";
   double worst = 0;
   for (std::size_t t = 0; t < plan.targets.size(); ++t) {
     const auto& tg = plan.targets[t];
     const auto& ir = inv[t];
     const std::vector<double> v = natural_of(plan, ir.closest.x);
-    const double verified = vres[t].response;
+    std::vector<double> runs;
+    std::vector<std::string> run_dirs;
+    for (int r = 0; r < R; ++r) {
+      runs.push_back(vres[static_cast<std::size_t>(r) * T + t].response);
+      run_dirs.push_back(vres[static_cast<std::size_t>(r) * T + t].run_dir);
+    }
+    double verified = 0, sd = 0;
+    for (double x : runs) verified += x / R;
+    for (double x : runs) sd += (x - verified) * (x - verified) / std::max(1, R - 1);
+    sd = std::sqrt(sd);
     const double err = (verified - tg.value) / tg.value;
     worst = std::max(worst, std::abs(err));
     ordered_json s;
@@ -293,7 +317,9 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     s["predicted"] = ir.closest.predicted;
     s["verified"] = verified;
     s["verification_error"] = err;
-    s["verification_run"] = vres[t].run_dir;
+    s["verified_runs"] = runs;
+    s["verified_sd"] = R > 1 ? ordered_json(sd) : ordered_json(nullptr);
+    s["verification_runs"] = run_dirs;
     sol.push_back(s);
     params << "\n[layers." << tg.layer << "]   # target " << plan.response << " = " << fmt(tg.value) << ", DEM "
            << fmt(verified) << " (" << fmt(100 * err) << " %)\n";
@@ -306,7 +332,8 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   j["base_case"] = plan.base_case;
   j["response"] = plan.response;
   j["design"] = plan.design;
-  j["runs"] = n;
+  j["runs"] = n * R;
+  j["replicates"] = R;
   j["runs_cached"] = std::count_if(res.begin(), res.end(), [](const PointResult& r) { return r.cached; });
   ordered_json fj = ordered_json::array();
   for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
@@ -323,8 +350,10 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
      << " DEM runs (" << j["runs_cached"].get<long long>() << " from the cache), quadratic fit in coded units.\n\n"
      << "| factor | key | low | high |\n|---|---|---|---|\n";
   for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt(f.low) << " | " << fmt(f.high) << " |\n";
-  md << "\nDesign run i has the seed " << plan.base_seed << " + i (centre replicates are new packings); the "
-     << "verification of target t the seed " << plan.base_seed << " + 1000 + t.\n";
+  md << "\nEach design point and each verification is run " << R << " time(s). Replicate r (from 0) of design run i "
+     << "has the seed " << plan.base_seed << " + i + 10000 r (the replicates, and the centre points, are new packings); of "
+     << "the verification of target t the seed " << plan.base_seed << " + 1000 + t + 10000 r. The fit uses every run; a "
+     << "verification is the mean of its runs.\n";
   md << "\nFit: R² " << fmt(fit.r2) << ", adjusted " << fmt(fit.adj_r2) << ", predicted " << fmt(fit.pred_r2) << ", model p "
      << fmt(fit.model_p);
   if (fit.lack_of_fit) md << ", lack of fit p " << fmt(fit.lack_of_fit->p);
@@ -334,7 +363,8 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     std::string st;
     for (const auto& [key, val] : s["settings"].items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
     md << "| " << s["layer"].get<std::string>() << " | " << fmt(s["target"]) << " | " << (s["reachable_in_box"].get<bool>() ? "yes" : "no")
-       << " | " << st << " | " << fmt(s["predicted"]) << " | " << fmt(s["verified"]) << " | "
+       << " | " << st << " | " << fmt(s["predicted"]) << " | " << fmt(s["verified"])
+       << (s["verified_sd"].is_number() ? " ± " + fmt(s["verified_sd"].get<double>()) + " (sd of " + std::to_string(R) + ")" : "") << " | "
        << fmt(100 * s["verification_error"].get<double>()) << " % |\n";
   }
   md << "\nWorst verification error " << fmt(100 * worst) << " % (bar 3 %: " << (worst <= 0.03 ? "met" : "missed") << ").\n";

@@ -13,6 +13,7 @@
 //   base_case = "FILE.toml"      # a lab case (relative to the plan); points override [lab.soil]
 //   design = "ccd"               # "ccd" (rotatable central composite) or "bbd" (Box-Behnken)
 //   centre_points = 3
+//   replicates = 1               # DEM runs per design point and per verification (new packings)
 //   workers = 2                  # DEM runs at once (each on one thread)
 //   normal_stress_kPa = 100      # shear: the normal stress whose peak is the response (in the base case's list)
 //   [[calibration.factors]]      # 2 to 6 of them
@@ -44,7 +45,7 @@ struct CalibrationTarget {
 struct CalibrationPlan {
   std::string path, test, base_case, response, design;
   std::string response_at;   // shear: the normal stress (kPa, as `lab shear` keys it) whose peak is the response
-  int centre_points = 3, workers = 1;
+  int centre_points = 3, workers = 1, replicates = 1;
   long long base_seed = 1;   // the base case's [lab] seed
   std::vector<CalibrationFactor> factors;
   std::vector<CalibrationTarget> targets;
@@ -76,9 +77,10 @@ Eigen::MatrixXd plan_design(const CalibrationPlan& plan);
 
 /// The lab case text for one point: natural values of the factors in plan order; `layer` empty
 /// keeps the base case's layer; `seed` >= 0 replaces the base case's [lab] seed. The pipeline
-/// gives design run i (0-based) the seed base_seed + i, so that the centre replicates are new
-/// packings and estimate the DEM's scatter (the pure error), and verification t the seed
-/// base_seed + 1000 + t: a verification is a fresh packing, not a replay of a design run.
+/// gives replicate r of design run i (0-based) the seed base_seed + i + 10000 r, so that the
+/// centre points and replicates are new packings and estimate the DEM's scatter (the pure error),
+/// and replicate r of verification t the seed base_seed + 1000 + t + 10000 r: a verification is a
+/// fresh packing, not a replay of a design run.
 std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural,
                             const std::string& layer = "", long long seed = -1);
 

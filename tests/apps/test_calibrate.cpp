@@ -131,6 +131,42 @@ TEST_CASE("calibrate_reports_a_target_outside_the_box_as_unreachable", "[calibra
   CHECK_FALSE(j["bar_met"].get<bool>());
 }
 
+TEST_CASE("calibrate_replicates_are_new_seeds_fitted_together_and_verified_by_their_mean", "[calibration][apps]") {
+  Dir d;
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors, "replicates = 2\n").string());
+  REQUIRE(plan.replicates == 2);
+  std::vector<long long> seeds;
+  std::vector<std::size_t> batch_sizes;
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    batch_sizes.push_back(jobs.size());
+    for (const auto& job : jobs) {
+      const long long seed = toml::parse(job.case_text)["lab"]["seed"].value_or(-1LL);
+      seeds.push_back(seed);
+      PointResult r = evaluate_one(job, nullptr);
+      r.response += ((seed / 10000) % 2 == 0 ? 0.5 : -0.5);   // a "packing" effect, zero on average over the pair
+      out.push_back(r);
+    }
+    return out;
+  });
+  REQUIRE(batch_sizes == std::vector<std::size_t>{32, 4});   // 16 design runs twice; 2 targets twice
+  CHECK(seeds[0] == plan.base_seed);
+  CHECK(seeds[16] == plan.base_seed + 10000);                // replicate 2 of design run 1
+  CHECK(seeds[32] == plan.base_seed + 1000);
+  CHECK(seeds[35] == plan.base_seed + 1001 + 10000);         // replicate 2 of target 2
+  CHECK(j["runs"].get<int>() == 32);
+  for (const auto& s : j["solutions"]) {
+    REQUIRE(s["verified_runs"].size() == 2);
+    const double a = s["verified_runs"][0], b = s["verified_runs"][1];
+    CHECK(s["verified"].get<double>() == Approx(0.5 * (a + b)));
+    CHECK(std::abs(a - b) == Approx(1.0).margin(1e-9));
+    // the replicates' mean is the closed form at every point, so the fit is exact and so is the mean verification
+    CHECK(std::abs(s["verification_error"].get<double>()) < 1e-8);
+    CHECK(s["verified_sd"].get<double>() == Approx(std::sqrt(0.5)).epsilon(1e-9));
+  }
+  CHECK(j["fit"]["lack_of_fit_p"].is_number());   // replicates give a pure error
+}
+
 TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {
   Dir d;
   const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors).string());

@@ -12,10 +12,10 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 mpirun --oversubscribe -np 3 "$exe" calibrate --plan "$plan" --out "$work/mpi" 2> "$work/mpi.log" || { cat "$work/mpi.log"; exit 1; }
 grep -q "on 2 MPI worker rank(s)" "$work/mpi.log" || { echo "mpirun did not use the MPI path"; cat "$work/mpi.log"; exit 1; }
 grep -q "rank 2" "$work/mpi.log" || { echo "rank 2 ran no job"; cat "$work/mpi.log"; exit 1; }
-# design.csv without the wall-time column (2 factors: run, 2 coded, 2 natural, response, cached,
-# wall_s, run_dir); the other outputs must be byte for byte the same
-cut -d, -f1-7,9 "$work/one/design.csv" > "$work/one.csv"
-cut -d, -f1-7,9 "$work/mpi/design.csv" > "$work/mpi.csv"
+# design.csv without the wall-time column (2 factors: run, replicate, 2 coded, 2 natural, response,
+# cached, wall_s, run_dir); the other outputs must be byte for byte the same
+cut -d, -f1-8,10 "$work/one/design.csv" > "$work/one.csv"
+cut -d, -f1-8,10 "$work/mpi/design.csv" > "$work/mpi.csv"
 diff "$work/one.csv" "$work/mpi.csv" || { echo "design responses differ"; exit 1; }
 for f in calibration.json parameters.toml REPORT.md; do
   diff "$work/one/$f" "$work/mpi/$f" || { echo "$f differs"; exit 1; }
