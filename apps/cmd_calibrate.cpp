@@ -40,11 +40,10 @@ double read_response(const fs::path& summary, const CalibrationPlan& plan) {
   return v.get<double>();
 }
 
-// Runs the jobs as child processes of this executable, at most `workers` at once.
-std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
-                                  const fs::path& out_dir, int workers) {
-  const fs::path exe = fs::read_symlink("/proc/self/exe");
-  std::vector<PointResult> res(jobs.size());
+// Fills the run folder of every job and the response of those already in the cache; returns the
+// indices of the jobs still to run.
+std::vector<std::size_t> resolve_cached(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
+                                        const fs::path& out_dir, std::vector<PointResult>& res) {
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const fs::path dir = out_dir / "runs" / jobs[i].hash;
@@ -58,6 +57,15 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
       todo.push_back(i);
     }
   }
+  return todo;
+}
+
+// Runs the jobs as child processes of this executable, at most `workers` at once.
+std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
+                                  const fs::path& out_dir, int workers) {
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  std::vector<PointResult> res(jobs.size());
+  const std::vector<std::size_t> todo = resolve_cached(jobs, plan, out_dir, res);
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   std::map<pid_t, std::pair<std::size_t, clock::time_point>> running;
@@ -177,17 +185,7 @@ void send_string(const std::string& s, int dest, int tag) {
 std::vector<PointResult> mpi_dispatch(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
                                       const fs::path& out_dir, int size) {
   std::vector<PointResult> res(jobs.size());
-  std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const fs::path dir = out_dir / "runs" / jobs[i].hash;
-    res[i].run_dir = fs::relative(dir, out_dir).string();
-    if (fs::exists(dir / "out" / "summary.json")) {
-      res[i].response = read_response(dir / "out" / "summary.json", plan);
-      res[i].cached = true;
-    } else {
-      todo.push_back(i);
-    }
-  }
+  const std::vector<std::size_t> todo = resolve_cached(jobs, plan, out_dir, res);
   std::size_t next = 0, done = 0;
   std::vector<long long> on_rank(static_cast<std::size_t>(size), -1);
   std::vector<std::string> failed;
