@@ -1,4 +1,5 @@
 #include "dem/checkpoint.hpp"
+#include "dem/hash.hpp"
 
 #include <cmath>
 
@@ -14,14 +15,10 @@ namespace dem {
 namespace {
 constexpr char kMagic[8] = {'T', 'R', 'E', 'N', 'C', 'H', 'S', 'T'};
 
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
+// The checksum of the state files: FNV-1a with the basis these files have always used
+// (1469598103934665603, one digit short of the published one); kept so that saved states load.
+constexpr std::uint64_t kChecksumBasis = 1469598103934665603ULL;
+std::uint64_t checksum(std::string_view s) { return fnv1a(s, kChecksumBasis); }
 
 struct Writer {
   std::string buf;
@@ -94,7 +91,7 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
   Writer h;
   h.pod<std::uint32_t>(kCheckpointVersion);
   h.pod<std::uint64_t>(w.buf.size());
-  const std::uint64_t sum = fnv1a(w.buf);
+  const std::uint64_t sum = checksum(w.buf);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary);
@@ -128,7 +125,7 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   const std::string_view payload = std::string_view(all).substr(20, len);
   std::uint64_t sum;
   std::memcpy(&sum, all.data() + 20 + len, 8);
-  if (sum != fnv1a(payload)) throw CheckpointError(path + ": checksum mismatch (file corrupt)");
+  if (sum != checksum(payload)) throw CheckpointError(path + ": checksum mismatch (file corrupt)");
   Reader r{payload, 0, path};
   const std::string k = r.str();
   if (k != kind) throw CheckpointError(path + ": holds a '" + k + "' state, expected '" + kind + "'");

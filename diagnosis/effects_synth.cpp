@@ -90,15 +90,4 @@ Recording recording_from_trench(const coupling::TrenchRun& run, const coupling::
   return rec;
 }
 
-std::string fnv1a_hex(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;   // FNV offset basis
-  for (unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ull;                     // FNV prime
-  }
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-
 }  // namespace diagnosis

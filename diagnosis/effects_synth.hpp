@@ -7,6 +7,7 @@
 #include <string>
 
 #include "coupling/trench_run.hpp"
+#include "dem/hash.hpp"
 #include "diagnosis/recording.hpp"
 
 namespace diagnosis {
@@ -48,6 +49,6 @@ Recording recording_from_trench(const coupling::TrenchRun& run, const coupling::
                                 const std::string& name, const std::string& source);
 
 // FNV-1a 64-bit hash of the text as 16 hex digits (names that reveal nothing of the text).
-std::string fnv1a_hex(const std::string& text);
+using dem::fnv1a_hex;
 
 }  // namespace diagnosis
