@@ -9,10 +9,12 @@
 
 #include "apps/case_reader.hpp"
 #include "apps/lab_case.hpp"
+#include "apps/run_output.hpp"
 #include "calibration/designs.hpp"
 #include "calibration/doe_report.hpp"
 #include "calibration/inverse.hpp"
 #include "calibration/regression.hpp"
+#include "dem/hash.hpp"
 
 namespace trench::apps {
 
@@ -46,17 +48,6 @@ const KeyRule* rule_for(const std::string& key) {
   return nullptr;
 }
 
-std::string fnv1a_hex(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-
 std::string fmt(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
@@ -68,16 +59,6 @@ std::vector<double> natural_of(const CalibrationPlan& plan, const Eigen::VectorX
   for (std::size_t j = 0; j < plan.factors.size(); ++j)
     v.push_back(plan.factors[j].centre() + coded[static_cast<Eigen::Index>(j)] * plan.factors[j].half_range());
   return v;
-}
-
-void write_text_atomic(const fs::path& dir, const std::string& name, const std::string& text) {
-  fs::create_directories(dir);
-  const fs::path tmp = dir / (name + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream f(tmp);
-    if (!(f << text)) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, dir / name);
 }
 
 // Loads the case text as a lab case (through a temporary file), so a design point is checked
@@ -120,10 +101,11 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   const long long cp = r.integer("centre_points", p.centre_points);
   if (cp < 1 || cp > 10) r.fail("centre_points", "an integer in [1, 10] (the pure error needs replicates)");
   p.centre_points = static_cast<int>(cp);
+  double normal_stress_kPa = 0;
   if (p.test == "shear") {
-    const double sn = r.positive("normal_stress_kPa", 100.0);
+    normal_stress_kPa = r.positive("normal_stress_kPa", 100.0);
     char b[32];
-    std::snprintf(b, sizeof b, "%g", sn);
+    std::snprintf(b, sizeof b, "%g", normal_stress_kPa);
     p.response_at = b;
   }
   const long long rp = r.integer("replicates", p.replicates);
@@ -172,12 +154,19 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
 
   // The base case, and every design point, must be valid lab cases.
   {
+    std::ifstream f(p.base_case, std::ios::binary);
+    std::ostringstream os;
+    os << f.rdbuf();
+    if (!f) throw CaseError(p.base_case + ": cannot be read");
+    p.base_text = os.str();
+  }
+  {
     cases::LabCase lc;
     cases::load_lab_case(p.base_case, lc, p.test);
     p.base_seed = static_cast<long long>(lc.soil.seed);
     if (p.test == "shear") {
       bool found = false;
-      for (double s : lc.shear.normal_stress) found = found || std::abs(s / 1e3 - std::stod(p.response_at)) < 1e-9;
+      for (double s : lc.shear.normal_stress) found = found || std::abs(s / 1e3 - normal_stress_kPa) < 1e-9;
       if (!found) r.fail("normal_stress_kPa", "one of the base case's normal_stress_kPa (" + p.base_case + ")");
     }
   }
@@ -205,7 +194,12 @@ Eigen::MatrixXd plan_design(const CalibrationPlan& plan) {
 
 std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural, const std::string& layer,
                             long long seed) {
-  toml::table root = cases::parse_file(plan.base_case);
+  toml::table root;
+  try {
+    root = toml::parse(plan.base_text, plan.base_case);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(plan.base_case + ": " + std::string(e.description()));
+  }
   toml::table* lab = root["lab"].as_table();
   if (!lab) throw CaseError(plan.base_case + ": missing [lab] table");
   if (!layer.empty()) lab->insert_or_assign("layer", layer);
@@ -220,6 +214,7 @@ std::string point_case_text(const CalibrationPlan& plan, const std::vector<doubl
 }
 
 ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate) {
+  fs::create_directories(out_dir);
   const Eigen::MatrixXd D = plan_design(plan);
   const int n = static_cast<int>(D.rows()), k = static_cast<int>(plan.factors.size());
   std::vector<std::string> names;
@@ -229,7 +224,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     PointJob j;
     j.label = label;
     j.case_text = point_case_text(plan, v, layer, seed);
-    j.hash = fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
+    j.hash = dem::fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
     return j;
   };
 
@@ -262,7 +257,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       const auto& rr = res[static_cast<std::size_t>(r * n + i)];
       csv << "," << fmt(rr.response) << "," << (rr.cached ? 1 : 0) << "," << fmt(rr.wall_seconds) << "," << rr.run_dir << "\n";
     }
-  write_text_atomic(out_dir, "design.csv", csv.str());
+  write_file_atomic(out_dir / "design.csv", csv.str());
 
   // 2. the response surface
   const calibration::FitResult fit = calibration::fit_polynomial(X, y, calibration::ModelKind::quadratic, names);
@@ -346,8 +341,8 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   j["version"] = TRENCH_VERSION;
 
   md << "# Calibration report: " << plan.test << " (" << plan.response << ")\n\n"
-     << "Plan `" << plan.path << "`, base case `" << plan.base_case << "`, " << plan.design << " design, " << n
-     << " DEM runs (" << j["runs_cached"].get<long long>() << " from the cache), quadratic fit in coded units.\n\n"
+     << "Plan `" << plan.path << "`, base case `" << plan.base_case << "`, " << plan.design << " design, "
+     << j["runs"].get<long long>() << " DEM runs (" << j["runs_cached"].get<long long>() << " from the cache), quadratic fit in coded units.\n\n"
      << "| factor | key | low | high |\n|---|---|---|---|\n";
   for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt(f.low) << " | " << fmt(f.high) << " |\n";
   md << "\nEach design point and each verification is run " << R << " time(s). Replicate r (from 0) of design run i "
@@ -370,8 +365,8 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   md << "\nWorst verification error " << fmt(100 * worst) << " % (bar 3 %: " << (worst <= 0.03 ? "met" : "missed") << ").\n";
 
   calibration::write_json_atomic(out_dir, "calibration.json", j);
-  write_text_atomic(out_dir, "parameters.toml", params.str());
-  write_text_atomic(out_dir, "REPORT.md", md.str());
+  write_file_atomic(out_dir / "parameters.toml", params.str());
+  write_file_atomic(out_dir / "REPORT.md", md.str());
   return j;
 }
 

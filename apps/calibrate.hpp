@@ -44,6 +44,7 @@ struct CalibrationTarget {
 
 struct CalibrationPlan {
   std::string path, test, base_case, response, design;
+  std::string base_text;     // the base case file as read once by load_calibration_plan
   std::string response_at;   // shear: the normal stress (kPa, as `lab shear` keys it) whose peak is the response
   int centre_points = 3, workers = 1, replicates = 1;
   long long base_seed = 1;   // the base case's [lab] seed

@@ -60,6 +60,27 @@ std::vector<std::size_t> resolve_cached(const std::vector<PointJob>& jobs, const
   return todo;
 }
 
+// Makes the job's run folder afresh (no output of an earlier, unfinished run) with its case.toml;
+// returns the folder.
+fs::path prepare_run_dir(const PointJob& job, const fs::path& out_dir) {
+  const fs::path dir = out_dir / "runs" / job.hash;
+  fs::create_directories(dir);
+  fs::remove_all(dir / "out");
+  fs::remove_all(dir / "out.partial");
+  std::ofstream f(dir / "case.toml");
+  f << job.case_text;
+  if (!f) throw std::runtime_error((dir / "case.toml").string() + ": cannot write");
+  return dir;
+}
+
+// Throws one error listing the failed runs (the finished ones stay cached).
+void throw_if_failed(const std::vector<std::string>& failed) {
+  if (failed.empty()) return;
+  std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
+  for (const auto& f : failed) m += "\n  " + f;
+  throw std::runtime_error(m + "\n(the runs that finished are cached: rerun the same command to go on)");
+}
+
 // Runs the jobs as child processes of this executable, at most `workers` at once.
 std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
                                   const fs::path& out_dir, int workers) {
@@ -74,15 +95,7 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<int>(running.size()) < workers) {
       const std::size_t i = todo[next++];
-      const fs::path dir = out_dir / "runs" / jobs[i].hash;
-      fs::create_directories(dir);
-      fs::remove_all(dir / "out");
-      fs::remove_all(dir / "out.partial");
-      {
-        std::ofstream f(dir / "case.toml");
-        f << jobs[i].case_text;
-        if (!f) throw std::runtime_error((dir / "case.toml").string() + ": cannot write");
-      }
+      const fs::path dir = prepare_run_dir(jobs[i], out_dir);
       const std::string log = (dir / "log.txt").string(), cs = (dir / "case.toml").string(), od = (dir / "out").string();
       std::vector<std::string> args = {exe.string(), "lab", plan.test, "--case", cs, "--out", od, "--no-pictures", "--threads", "1"};
       std::vector<char*> argv;
@@ -120,11 +133,7 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
     std::fprintf(stderr, "calibrate: [%zu/%zu] %s: %s = %.6g (%.0f s)  elapsed %.0f s  ETA %.0f s\n", done, todo.size(),
                  jobs[i].label.c_str(), plan.response.c_str(), res[i].response, res[i].wall_seconds, el, eta);
   }
-  if (!failed.empty()) {
-    std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
-    for (const auto& f : failed) m += "\n  " + f;
-    throw std::runtime_error(m + "\n(the runs that finished are cached: rerun the same command to go on)");
-  }
+  throw_if_failed(failed);
   return res;
 }
 
@@ -132,14 +141,7 @@ std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const Calib
 // (run_lab_aor / run_lab_shear, one thread, no pictures) as the child process `lab <test>`.
 // Its output goes to the run's log.txt.
 bool run_in_process(const PointJob& job, const CalibrationPlan& plan, const fs::path& out_dir, double& response) {
-  const fs::path dir = out_dir / "runs" / job.hash;
-  fs::create_directories(dir);
-  fs::remove_all(dir / "out");
-  fs::remove_all(dir / "out.partial");
-  {
-    std::ofstream f(dir / "case.toml");
-    f << job.case_text;
-  }
+  const fs::path dir = prepare_run_dir(job, out_dir);
   std::fflush(stdout);
   std::fflush(stderr);
   const int saved_out = ::dup(1), saved_err = ::dup(2);
@@ -213,11 +215,7 @@ std::vector<PointResult> mpi_dispatch(const std::vector<PointJob>& jobs, const C
     }
     hand_out(r);
   }
-  if (!failed.empty()) {
-    std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
-    for (const auto& f : failed) m += "\n  " + f;
-    throw std::runtime_error(m);
-  }
+  throw_if_failed(failed);
   return res;
 }
 
@@ -244,6 +242,23 @@ void mpi_worker(const CalibrationPlan& plan, const fs::path& out_dir) {
 }
 #endif
 
+// The first line and the summary of a calibration, the same on one machine and under MPI.
+void print_start(const std::string& plan_path, const CalibrationPlan& plan, const fs::path& out, const std::string& how) {
+  const long long points = plan_design(plan).rows();
+  std::fprintf(stderr, "calibrate: %s: %s design over %zu factors, %lld points x %d replicate(s) = %lld runs, %s; cache %s\n",
+               plan_path.c_str(), plan.design.c_str(), plan.factors.size(), points, plan.replicates,
+               points * plan.replicates, how.c_str(), (out / "runs").c_str());
+}
+
+void print_summary(const nlohmann::ordered_json& j, const std::string& out_dir) {
+  for (const auto& s : j["solutions"])
+    std::fprintf(stderr, "calibrate: %s: target %.6g, settings %s, predicted %.6g, DEM %.6g (%+.2f %%)\n",
+                 s["layer"].get<std::string>().c_str(), s["target"].get<double>(), s["settings"].dump().c_str(),
+                 s["predicted"].get<double>(), s["verified"].get<double>(), 100 * s["verification_error"].get<double>());
+  std::fprintf(stderr, "calibrate: worst verification error %.2f %% (bar 3 %%: %s); wrote %s\n",
+               100 * j["worst_verification_error"].get<double>(), j["bar_met"].get<bool>() ? "met" : "missed", out_dir.c_str());
+}
+
 }  // namespace
 
 int run_calibrate(const std::string& plan_path, const std::string& out_dir, int workers) {
@@ -263,16 +278,12 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
     if (size > 1) {
       int rc = 0;
       if (rank == 0) {
-        std::fprintf(stderr, "calibrate: %s: %s design over %zu factors, %lld runs on %d MPI worker rank(s); cache %s\n",
-                     plan_path.c_str(), plan.design.c_str(), plan.factors.size(),
-                     static_cast<long long>(plan_design(plan).rows()), size - 1, (out / "runs").c_str());
+        print_start(plan_path, plan, out, "on " + std::to_string(size - 1) + " MPI worker rank(s)");
         try {
-          const auto j = run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) {
-            return mpi_dispatch(jobs, plan, out, size);
-          });
-          std::fprintf(stderr, "calibrate: worst verification error %.2f %% (bar 3 %%: %s); wrote %s\n",
-                       100 * j["worst_verification_error"].get<double>(), j["bar_met"].get<bool>() ? "met" : "missed",
-                       out_dir.c_str());
+          print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) {
+                          return mpi_dispatch(jobs, plan, out, size);
+                        }),
+                        out_dir);
         } catch (const std::exception& e) {
           std::fprintf(stderr, "error: %s\n", e.what());
           rc = 1;
@@ -287,17 +298,9 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
     MPI_Finalize();
   }
 #endif
-  std::fprintf(stderr, "calibrate: %s: %s design over %zu factors, %lld runs, %d at once; cache %s\n", plan_path.c_str(),
-               plan.design.c_str(), plan.factors.size(), static_cast<long long>(plan_design(plan).rows()), w,
-               (out / "runs").c_str());
-  const nlohmann::ordered_json j =
-      run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_jobs(jobs, plan, out, w); });
-  for (const auto& s : j["solutions"])
-    std::fprintf(stderr, "calibrate: %s: target %.6g, settings %s, predicted %.6g, DEM %.6g (%+.2f %%)\n",
-                 s["layer"].get<std::string>().c_str(), s["target"].get<double>(), s["settings"].dump().c_str(),
-                 s["predicted"].get<double>(), s["verified"].get<double>(), 100 * s["verification_error"].get<double>());
-  std::fprintf(stderr, "calibrate: worst verification error %.2f %% (bar 3 %%: %s); wrote %s\n",
-               100 * j["worst_verification_error"].get<double>(), j["bar_met"].get<bool>() ? "met" : "missed", out_dir.c_str());
+  print_start(plan_path, plan, out, std::to_string(w) + " at once");
+  print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_jobs(jobs, plan, out, w); }),
+                out_dir);
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -155,6 +156,12 @@ TEST_CASE("calibrate_replicates_are_new_seeds_fitted_together_and_verified_by_th
   CHECK(seeds[32] == plan.base_seed + 1000);
   CHECK(seeds[35] == plan.base_seed + 1001 + 10000);         // replicate 2 of target 2
   CHECK(j["runs"].get<int>() == 32);
+  {
+    std::ifstream f(d.p / "out" / "REPORT.md");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    CHECK_THAT(ss.str(), Catch::Contains("32 DEM runs"));   // every run counted, replicates too
+  }
   for (const auto& s : j["solutions"]) {
     REQUIRE(s["verified_runs"].size() == 2);
     const double a = s["verified_runs"][0], b = s["verified_runs"][1];

@@ -20,6 +20,7 @@
 #include "apps/cmd_trench.hpp"
 #include "apps/soil_bin_case.hpp"
 #include "dem/soil_bin.hpp"
+#include "tool/ridger.hpp"
 #include "tool/shovel.hpp"
 #include "viz_offscreen/display.hpp"
 #include "viz_offscreen/png_stats.hpp"
@@ -300,7 +301,7 @@ TEST_CASE("trench_e2e_default_case_trench_opens_and_ridges_form", "[trench][e2e]
               s["draft_force_N"].get<double>(), s["trench_width_mm"].dump().c_str(), s["ridge_height_mm"].dump().c_str(),
               s["ridge_height_left_mm"].dump().c_str(), s["ridge_height_right_mm"].dump().c_str(),
               s["valid_stations"].get<int>(), s["ridge_to_trench_area"].dump().c_str());
-  opening_checks(s, 0.245);   // the default shovel's width (meshes/README.md)
+  opening_checks(s, tool::RidgerParams{}.width);   // the default shovel is the ridger with its defaults
   CHECK(s["draft_force_N"].get<double>() > 0);
   CHECK(s["sensor_vs_dem"]["draft_relative_difference"].get<double>() < 0.02);
   const json& pa = s["particle_accounting"];
