@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unistd.h>
@@ -157,6 +158,38 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     p.targets.push_back(tg);
   }
   if (p.targets.empty()) r.fail("targets", "at least one [[calibration.targets]]");
+  const std::string lp = r.string("layer_parameters", "");
+  if (!lp.empty()) {
+    p.layer_parameters = (fs::path(path).parent_path() / lp).lexically_normal().string();
+    if (!fs::is_regular_file(p.layer_parameters))
+      r.fail("layer_parameters", "a file of [layers.<name>] tables (relative to the plan): " + p.layer_parameters + " does not exist");
+    const toml::table lroot = cases::parse_file(p.layer_parameters);
+    const toml::table* layers = lroot["layers"].as_table();
+    if (!layers) throw CaseError(p.layer_parameters + ": expected [layers.<name>] tables (the parameters.toml of a calibration)");
+    for (const auto& [name, node] : *layers) {
+      const std::string ln(name.str());
+      if (ln != "surface" && ln != "middle" && ln != "deep")
+        throw CaseError(p.layer_parameters + ": [layers." + ln + "]: expected a paper layer (surface, middle, deep)");
+      if (!node.is_table()) throw CaseError(p.layer_parameters + ": layers." + ln + " must be a table");
+    }
+    for (const auto& tg : p.targets) {
+      const toml::table* lt = (*layers)[tg.layer].as_table();
+      if (!lt) throw CaseError(p.layer_parameters + ": no [layers." + tg.layer + "] for the target of layer " + tg.layer);
+      std::vector<std::pair<std::string, double>> kv;
+      for (const auto& [key, val] : *lt) {
+        const std::string ks(key.str());
+        const std::string where = p.layer_parameters + ":" + std::to_string(val.source().begin.line) + ": layers." + tg.layer + "." + ks;
+        const KeyRule* kr = rule_for(ks);
+        if (!kr) throw CaseError(where + ": expected a [lab.soil] key (rolling_friction, surface_energy, bond_*, steel_*, ...)");
+        if (keys.count(ks)) throw CaseError(where + ": is a factor of this plan; a layer parameter must be one the plan does not vary");
+        const std::optional<double> v = val.value<double>();
+        if (!v || !std::isfinite(*v) || (kr->strict ? !(*v > kr->min) : !(*v >= kr->min)))
+          throw CaseError(where + ": expected a finite number " + (kr->strict ? "> " : ">= ") + fmt(kr->min));
+        kv.emplace_back(ks, *v);
+      }
+      p.layer_fixed.emplace_back(tg.layer, kv);
+    }
+  }
   if (const toml::table* dt = r.subtable("direct")) {
     cases::TableReader dr(*dt, path, "calibration.direct");
     p.direct = true;
@@ -205,6 +238,9 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     }
     check_case_text(point_case_text(p, v, "", p.base_seed + i), p.test, path + ": design point " + std::to_string(i + 1));
   }
+  for (const auto& [ln, kv] : p.layer_fixed)
+    check_case_text(point_case_text(p, natural_of(p, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(p.factors.size()))), ln, p.base_seed),
+                    p.test, p.layer_parameters + ": the " + ln + " layer's values at the box centre");
   return p;
 }
 
@@ -229,6 +265,10 @@ std::string point_case_text(const CalibrationPlan& plan, const std::vector<doubl
   if (!lab->contains("soil")) lab->insert("soil", toml::table{});
   toml::table* soil = (*lab)["soil"].as_table();
   if (!soil) throw CaseError(plan.base_case + ": [lab] soil must be a table");
+  if (!layer.empty())
+    for (const auto& [ln, kv] : plan.layer_fixed)
+      if (ln == layer)
+        for (const auto& [key, v] : kv) soil->insert_or_assign(key, v);
   for (std::size_t j = 0; j < plan.factors.size(); ++j) soil->insert_or_assign(plan.factors[j].key, natural[j]);
   std::ostringstream os;
   os << "# written by trench-simulation calibrate from " << plan.base_case << "\n" << root << "\n";
@@ -540,6 +580,12 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
   j["factors"] = fj;
   j["fit"] = fit_j;
+  if (!plan.layer_parameters.empty()) {
+    ordered_json lf;
+    for (const auto& [ln, kv] : plan.layer_fixed)
+      for (const auto& [key, v] : kv) lf[ln][key] = v;
+    j["layer_parameters"] = {{"file", plan.layer_parameters}, {"values", lf}};
+  }
   j["solutions"] = sol;
   j["worst_verification_error"] = worst;
   j["bar"] = 0.03;
@@ -563,6 +609,16 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
      << "has the seed " << plan.base_seed << " + i + 10000 r (the replicates, and the centre points, are new packings); of "
      << "the verification of target t the seed " << plan.base_seed << " + 1000 + t + 10000 r. The fit uses every run; a "
      << "verification is the mean of its runs.\n";
+  if (!plan.layer_parameters.empty()) {
+    md << "\nEach layer's verification, refinement and direct-route runs also set that layer's values from `" << plan.layer_parameters
+       << "` (the design runs keep the base case's, and the refinement corrects the fit's offset there):\n\n"
+       << "| layer | fixed values |\n|---|---|\n";
+    for (const auto& [ln, kv] : plan.layer_fixed) {
+      std::string st;
+      for (const auto& [key, v] : kv) st += (st.empty() ? "" : ", ") + key + " = " + fmt(v);
+      md << "| " << ln << " | " << st << " |\n";
+    }
+  }
   md << "\nFit: R² " << fmt(fit.r2) << ", adjusted " << fmt(fit.adj_r2) << ", predicted " << fmt(fit.pred_r2) << ", model p "
      << fmt(fit.model_p);
   if (fit.lack_of_fit) md << ", lack of fit p " << fmt(fit.lack_of_fit->p);

@@ -64,6 +64,10 @@ struct CalibrationPlan {
   long long base_seed = 1;   // the base case's [lab] seed
   std::vector<CalibrationFactor> factors;
   std::vector<CalibrationTarget> targets;
+  // layer_parameters: per layer, the [lab.soil] values fixed in its verification, refinement and
+  // direct-route runs (empty: none)
+  std::string layer_parameters;
+  std::vector<std::pair<std::string, std::vector<std::pair<std::string, double>>>> layer_fixed;
   // the direct route ([calibration.direct]); direct = false without that table
   bool direct = false;
   int direct_max_evaluations = 16, direct_replicates = 2;
@@ -104,7 +108,8 @@ Eigen::MatrixXd plan_design(const CalibrationPlan& plan);
 /// gives replicate r of design run i (0-based) the seed base_seed + i + 10000 r, so that the
 /// centre points and replicates are new packings and estimate the DEM's scatter (the pure error),
 /// and replicate r of verification t the seed base_seed + 1000 + t + 10000 r: a verification is a
-/// fresh packing, not a replay of a design run.
+/// fresh packing, not a replay of a design run. With a `layer`, that layer's `layer_fixed` values
+/// are set too (before the factors).
 std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural,
                             const std::string& layer = "", long long seed = -1);
 

@@ -65,20 +65,30 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   for (const auto& v : plan.variants) runs.push_back({"trench: " + v.label, "trench-" + slug(v.label), trench_run_text(plan, &v), {"run"}});
   const std::string main_text = runs[0].text;
   const std::vector<LayerSlice> layers = trench_layers(main_text);
-  // lab runs: aor_runs[L][r], shear_runs[L][r] index into runs
-  std::vector<std::vector<std::size_t>> aor_runs(layers.size()), shear_runs(layers.size());
-  for (std::size_t L = 0; L < layers.size(); ++L)
-    for (int r = 0; r < plan.lab_replicates; ++r) {
-      const std::string rs = plan.lab_replicates > 1 ? ", run " + std::to_string(r + 1) : "";
-      const std::string rn = plan.lab_replicates > 1 ? "-r" + std::to_string(r + 1) : "";
+  // lab runs: aor_runs[L][r], verify_runs[L][r] (shear at the verification stress, the lab case's
+  // own conditions) and shear_runs[L][r] (the Mohr-Coulomb stresses) index into runs
+  std::vector<std::vector<std::size_t>> aor_runs(layers.size()), verify_runs(layers.size()), shear_runs(layers.size());
+  auto tag = [](int n, int r, bool label) {
+    if (n <= 1) return std::string();
+    return label ? ", run " + std::to_string(r + 1) : "-r" + std::to_string(r + 1);
+  };
+  for (std::size_t L = 0; L < layers.size(); ++L) {
+    const int nv = plan.verify_replicates, nm = plan.lab_replicates;
+    for (int r = 0; r < nv; ++r) {
       aor_runs[L].push_back(runs.size());
-      runs.push_back({"angle of repose, " + layers[L].name + rs, "aor-" + slug(layers[L].name) + rn,
+      runs.push_back({"angle of repose, " + layers[L].name + tag(nv, r, true), "aor-" + slug(layers[L].name) + tag(nv, r, false),
                       lab_run_text(plan, "aor", main_text, L, r), {"lab", "aor"}});
+      verify_runs[L].push_back(runs.size());
+      runs.push_back({"shear verification, " + layers[L].name + tag(nv, r, true), "shear-verify-" + slug(layers[L].name) + tag(nv, r, false),
+                      lab_run_text(plan, "shear", main_text, L, r, true), {"lab", "shear"}});
+    }
+    for (int r = 0; r < nm; ++r) {
       shear_runs[L].push_back(runs.size());
-      runs.push_back({"direct shear, " + layers[L].name + rs, "shear-" + slug(layers[L].name) + rn,
+      runs.push_back({"direct shear, " + layers[L].name + tag(nm, r, true), "shear-" + slug(layers[L].name) + tag(nm, r, false),
                       lab_run_text(plan, "shear", main_text, L, r), {"lab", "shear"}, false,
                       static_cast<double>(plan.normal_stress_kPa.size())});
     }
+  }
   for (auto& r : runs)
     if (r.args_head[0] == "run") r.cost = trench_cost(r.text);
 
@@ -134,11 +144,13 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   in.trench = runs[0].summary;
   for (std::size_t k = 0; k < plan.variants.size(); ++k) in.variants.push_back(runs[1 + k].summary);
   for (std::size_t L = 0; L < layers.size(); ++L) {
-    std::vector<json> a, b;
+    std::vector<json> a, b, c;
     for (std::size_t i : aor_runs[L]) a.push_back(runs[i].summary);
     for (std::size_t i : shear_runs[L]) b.push_back(runs[i].summary);
+    for (std::size_t i : verify_runs[L]) c.push_back(runs[i].summary);
     in.aor.push_back(mean_lab_summary(a, "aor", plan.verify_stress_kPa));
     in.shear.push_back(mean_lab_summary(b, "shear", plan.verify_stress_kPa));
+    in.shear_verify.push_back(mean_lab_summary(c, "shear", plan.verify_stress_kPa));
   }
   const json& tool = in.trench.at("params").at("tool");
   in.tool_depth_m = tool.at("depth_m").get<double>();

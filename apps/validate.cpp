@@ -144,6 +144,9 @@ ValidationPlan load_validation_plan(const std::string& path) {
   const long long lr = r.integer("lab_replicates", p.lab_replicates);
   if (lr < 1 || lr > 20) r.fail("lab_replicates", "an integer in [1, 20] (runs per lab test, new packings)");
   p.lab_replicates = static_cast<int>(lr);
+  const long long vr = r.integer("verify_replicates", p.lab_replicates);
+  if (vr < 1 || vr > 50) r.fail("verify_replicates", "an integer in [1, 50] (runs per lab verification, new packings)");
+  p.verify_replicates = static_cast<int>(vr);
   const long long w = r.integer("workers", p.workers);
   if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
   p.workers = static_cast<int>(w);
@@ -207,6 +210,7 @@ ValidationPlan load_validation_plan(const std::string& path) {
   for (std::size_t L = 0; L < 3; ++L) {
     (void)lab_run_text(p, "aor", main, L);
     (void)lab_run_text(p, "shear", main, L);
+    (void)lab_run_text(p, "shear", main, L, 0, true);
   }
   return p;
 }
@@ -264,7 +268,7 @@ std::vector<LayerSlice> trench_layers(const std::string& trench_text) {
 }
 
 std::string lab_run_text(const ValidationPlan& plan, const std::string& test, const std::string& trench_text,
-                         std::size_t layer, int replicate) {
+                         std::size_t layer, int replicate, bool verification) {
   const toml::table tt = toml::parse(trench_text);
   toml::table lab = toml::parse(test == "aor" ? plan.aor_text : plan.shear_text, test == "aor" ? plan.aor_case : plan.shear_case);
   const std::string base_path = test == "aor" ? plan.aor_case : plan.shear_case;
@@ -312,15 +316,17 @@ std::string lab_run_text(const ValidationPlan& plan, const std::string& test, co
     if (auto v = (*T)[k].value<double>()) T->insert_or_assign(k, *v * ratio);
   if (test == "shear") {
     toml::array s;
-    for (double x : plan.normal_stress_kPa) s.push_back(x);
+    if (verification) s.push_back(plan.verify_stress_kPa);
+    else
+      for (double x : plan.normal_stress_kPa) s.push_back(x);
     T->insert_or_assign("normal_stress_kPa", s);
-    if (plan.shear_speed > 0) T->insert_or_assign("shear_speed", plan.shear_speed);
+    if (plan.shear_speed > 0 && !verification) T->insert_or_assign("shear_speed", plan.shear_speed);
     const bool bonds = tt.at_path("soil_bin.form_bonds").value_or(true);
     T->insert_or_assign("bonds", bonds);
   }
   char head[256];
-  std::snprintf(head, sizeof head, "# validation lab run: %s, layer %s of %s at %.4g mm (base %s, lengths x %.4g), replicate %d\n",
-                test.c_str(), layers[layer].name.c_str(), plan.trench_case.c_str(), 1e3 * ts.d(), base_path.c_str(), ratio,
+  std::snprintf(head, sizeof head, "# validation lab run: %s%s, layer %s of %s at %.4g mm (base %s, lengths x %.4g), replicate %d\n",
+                test.c_str(), verification && test == "shear" ? " (verification)" : "", layers[layer].name.c_str(), plan.trench_case.c_str(), 1e3 * ts.d(), base_path.c_str(), ratio,
                 replicate + 1);
   const std::string text = head + to_text(lab);
   // it must be a valid lab case: write it where the base lives is not needed, the reader takes a path
@@ -422,7 +428,8 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   for (std::size_t k = 0; k < in.layers.size(); ++k) {
     const double a = dnum(in.aor[k].value("angle_deg", json()));
     const double ea = (a - plan.aor_targets[k]) / plan.aor_targets[k];
-    const double s = dnum(in.shear[k].value("shear_strength_kPa", json::object()).value(vk, json()));
+    const json& sv = k < in.shear_verify.size() ? in.shear_verify[k] : in.shear[k];
+    const double s = dnum(sv.value("shear_strength_kPa", json::object()).value(vk, json()));
     const double es = (s - plan.shear_targets[k]) / plan.shear_targets[k];
     const bool oka = std::isfinite(ea) && std::abs(ea) <= plan.lab_bound, oks = std::isfinite(es) && std::abs(es) <= plan.lab_bound;
     lab_ok = lab_ok && oka && oks;
@@ -431,8 +438,8 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
                    {"engine_sd_over_runs", in.aor[k].value("replicate_sd", json())},
                    {"error", num(ea)}, {"paper_error", nullptr}, {"within_bound", oka}});
     lab.push_back({{"layer", in.layers[k].name}, {"test", std::string("shear strength at ") + vk + " kPa"}, {"unit", "kPa"},
-                   {"target", plan.shear_targets[k]}, {"engine", num(s)}, {"runs", in.shear[k].value("replicates", json::array())},
-                   {"engine_sd_over_runs", in.shear[k].value("replicate_sd", json())}, {"error", num(es)},
+                   {"target", plan.shear_targets[k]}, {"engine", num(s)}, {"runs", sv.value("replicates", json::array())},
+                   {"engine_sd_over_runs", sv.value("replicate_sd", json())}, {"error", num(es)},
                    {"paper_error", k < plan.paper_shear_errors.size() ? json(plan.paper_shear_errors[k]) : json(nullptr)},
                    {"within_bound", oks}});
     ojson strengths = ojson::object();
@@ -446,6 +453,11 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   }
   v["lab"] = lab;
   v["lab_within_bound"] = lab_ok;
+  v["lab_conditions"] = {{"verify_replicates", plan.verify_replicates},
+                         {"verify_stress_kPa", plan.verify_stress_kPa},
+                         {"verification_shear_speed", in.shear_verify.empty() ? "as the Mohr-Coulomb runs" : "the lab case's own"},
+                         {"mohr_coulomb_replicates", plan.lab_replicates},
+                         {"mohr_coulomb_shear_speed_mps", plan.shear_speed > 0 ? ojson(plan.shear_speed) : ojson(nullptr)}};
   v["mohr_coulomb"] = mc;
 
   // the universal earthmoving equation with this engine's own c and phi, averaged over the
@@ -604,6 +616,16 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
   m << "\nWithin 5 %: " << join(in5) << ". Outside " << fmt("%.0f %%", 100 * fb) << ": " << join(miss) << ".\n\n";
 
   m << "## Lab verifications with the trench's own parameters and particle size (bound " << fmt("%.0f %%", 100 * lb) << ")\n\n";
+  if (v.contains("lab_conditions")) {
+    const auto& lc = v["lab_conditions"];
+    m << "Each verification is the mean of " << lc["verify_replicates"].get<int>() << " run(s), each a new packing; the shear "
+      << "strength at " << fmt("%g", lc["verify_stress_kPa"].get<double>()) << " kPa is measured at "
+      << lc["verification_shear_speed"].get<std::string>() << " shear speed, one normal stress per specimen, as the calibration "
+      << "verified it. The Mohr–Coulomb lines below come from separate specimens ("
+      << lc["mohr_coulomb_replicates"].get<int>() << " run(s) a stress"
+      << (lc["mohr_coulomb_shear_speed_mps"].is_number() ? ", at " + fmt("%g m/s", lc["mohr_coulomb_shear_speed_mps"].get<double>()) : std::string())
+      << ").\n\n";
+  }
   m << "| layer | test | target | this engine (mean ± sd of runs) | error | paper's error | within " << fmt("%.0f %%", 100 * lb) << " |\n";
   m << "| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& q : v["lab"])

@@ -16,7 +16,11 @@
 //   verify_stress_kPa = 100                # the one compared with the targets (in the list)
 //   shear_speed = 0.035                    # m/s, optional: replaces the lab case's (quasi-static
 //                                          # at the lowest stress: the lab test checks the bound)
-//   lab_replicates = 3                     # runs per lab test (new packings: seed + 5000 + 10000 r), mean
+//   lab_replicates = 3                     # runs per Mohr-Coulomb shear test (new packings: seed + 5000 + 10000 r), mean
+//   verify_replicates = 16                 # runs per lab verification (default lab_replicates): the angle
+//                                          # of repose, and the shear strength at verify_stress_kPa in the
+//                                          # lab case's own conditions (its shear speed, one stress per
+//                                          # specimen), as the calibration verified them
 //   workers = 2                            # DEM runs at once, one thread each
 //   field_bound = 0.10  lab_bound = 0.03   # relative errors
 //   rake_deg = 30                          # the tool's rake for the earthmoving equation
@@ -49,6 +53,7 @@ struct ValidationPlan {
   double verify_stress_kPa = 100;
   double shear_speed = 0;                          // m/s; 0 = the shear case's
   int workers = 2, lab_replicates = 1;
+  int verify_replicates = 1;                       // runs per lab verification
   double field_bound = 0.10, lab_bound = 0.03;
   double rake_deg = 30;
   double field_draft_N = 0, field_width_mm = 0, field_ridge_mm = 0;
@@ -70,8 +75,10 @@ std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant*
 /// cylinder or box scaled by the ratio of mean diameters), the layer's parameters as [lab.soil],
 /// bonds on in the shear box only when the trench forms bonds, and (shear) the plan's stresses.
 /// `replicate` r > 0 replaces the lab case's seed s by s + 5000 + 10000 r (a new packing).
+/// `verification` (shear): only verify_stress_kPa, at the lab case's own shear speed (the
+/// conditions the calibration verified in), instead of the plan's stresses and speed.
 std::string lab_run_text(const ValidationPlan& plan, const std::string& test, const std::string& trench_text,
-                         std::size_t layer, int replicate = 0);
+                         std::size_t layer, int replicate = 0, bool verification = false);
 
 /// The mean of replicate lab summaries of one test: angle_deg, shear_strength_kPa (per stress),
 /// cohesion_kPa, friction_angle_deg, mohr_coulomb_r2 averaged; `replicates` holds each run's
@@ -89,7 +96,8 @@ std::vector<LayerSlice> trench_layers(const std::string& trench_text);
 struct ValidationInputs {
   nlohmann::json trench;                       // the main run
   std::vector<nlohmann::json> variants;        // in plan order
-  std::vector<nlohmann::json> aor, shear;      // per layer
+  std::vector<nlohmann::json> aor, shear;      // per layer (shear: the Mohr-Coulomb runs)
+  std::vector<nlohmann::json> shear_verify;    // per layer: the verification runs (empty: shear's)
   std::vector<LayerSlice> layers;
   double tool_depth_m = 0.18, tool_width_m = 0.245;
   int dem_runs = 0;

@@ -283,6 +283,62 @@ TEST_CASE("calibrate_refinement_removes_a_bias_the_fit_cannot_see", "[calibratio
   CHECK_THAT(ps.str(), Catch::Contains("refinement runs"));
 }
 
+TEST_CASE("calibrate_layer_parameters_are_set_in_each_layers_runs_and_the_refinement_corrects_their_offset", "[calibration][apps]") {
+  // Each layer's other calibrated values (here the soil-soil static friction, which the "DEM"
+  // reads as +5 deg per unit) enter its verification and refinement runs, not the shared design:
+  // the first verification misses by exactly that offset, one refinement step removes it.
+  Dir d;
+  std::ofstream(d.p / "fixed.toml") << "[layers.surface]\nstatic_friction = 0.2\n[layers.deep]\nstatic_friction = 0.1\n";
+  const CalibrationPlan plan =
+      trench::apps::load_calibration_plan(d.plan(kFactors, "refine_steps = 1\nlayer_parameters = \"fixed.toml\"\n").string());
+  REQUIRE(plan.layer_fixed.size() == 2);
+  int design_with = 0, verify_without = 0;
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) {
+      const toml::table t = toml::parse(job.case_text);
+      const auto mu = t["lab"]["soil"]["static_friction"].value<double>();
+      const bool design = job.label.rfind("design", 0) == 0;
+      if (design && mu) ++design_with;
+      if (!design && !mu) ++verify_without;
+      PointResult r = evaluate_one(job, nullptr);
+      if (mu) r.response += 5 * *mu;
+      out.push_back(r);
+    }
+    return out;
+  });
+  CHECK(design_with == 0);
+  CHECK(verify_without == 0);
+  const double offset[] = {1.0, 0.5};
+  for (std::size_t t = 0; t < 2; ++t) {
+    const auto& s = j["solutions"][t];
+    CHECK(s["unrefined"]["verification_error"].get<double>() == Approx(offset[t] / s["target"].get<double>()).epsilon(1e-6));
+    CHECK(std::abs(s["verification_error"].get<double>()) < 1e-6);
+  }
+  CHECK(j["layer_parameters"]["values"]["surface"]["static_friction"].get<double>() == Approx(0.2));
+  std::ifstream f(d.p / "out" / "REPORT.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  CHECK_THAT(ss.str(), Catch::Contains("fixed.toml") && Catch::Contains("static_friction = 0.2"));
+
+  auto err = [&](const std::string& text) {
+    std::ofstream(d.p / "fixed.toml") << text;
+    try {
+      trench::apps::load_calibration_plan(d.plan(kFactors, "layer_parameters = \"fixed.toml\"\n").string());
+    } catch (const trench::cases::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(err("[layers.surface]\nstatic_friction = 0.2\n"), Catch::Contains("fixed.toml") && Catch::Contains("[layers.deep]"));
+  CHECK_THAT(err("[layers.surface]\nsurface_energy = 2\n[layers.deep]\n"),
+             Catch::Contains("layers.surface.surface_energy") && Catch::Contains("factor"));
+  CHECK_THAT(err("[layers.surface]\nstatic_frictio = 0.2\n[layers.deep]\n"), Catch::Contains("static_frictio") && Catch::Contains("[lab.soil] key"));
+  CHECK_THAT(err("[layers.surface]\nstatic_friction = -0.2\n[layers.deep]\n"), Catch::Contains("static_friction") && Catch::Contains(">= 0"));
+  CHECK_THAT(err("[layers.topsoil]\n"), Catch::Contains("topsoil"));
+  CHECK_THAT(err("x = 1\n"), Catch::Contains("[layers.<name>]"));
+}
+
 TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {
   Dir d;
   const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors).string());

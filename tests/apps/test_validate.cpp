@@ -114,6 +114,15 @@ TEST_CASE("validate_lab_text_carries_the_trench_layer_and_scales_the_geometry", 
   CHECK(sh.at_path("lab.shear.box_diameter").value_or(0.0) == Approx(0.36));
   CHECK(sh.at_path("lab.shear.bonds").value_or(false));
   CHECK(sh.at_path("lab.shear.normal_stress_kPa").as_array()->size() == 3);
+  CHECK(sh.at_path("lab.shear.shear_speed").value_or(0.0) == Approx(p.shear_speed));
+  // the verification: the verify stress alone, at the lab case's own shear speed (the calibration's)
+  const toml::table sv = toml::parse(lab_run_text(p, "shear", trench, 0, 0, true));
+  REQUIRE(sv.at_path("lab.shear.normal_stress_kPa").as_array()->size() == 1);
+  CHECK(sv.at_path("lab.shear.normal_stress_kPa[0]").value_or(0.0) == Approx(p.verify_stress_kPa));
+  const toml::table base = toml::parse_file(p.shear_case);
+  REQUIRE(base.at_path("lab.shear.shear_speed").value<double>());
+  CHECK(sv.at_path("lab.shear.shear_speed").value_or(0.0) == Approx(*base.at_path("lab.shear.shear_speed").value<double>()));
+  CHECK(sv.at_path("lab.shear.shear_speed").value_or(0.0) != Approx(p.shear_speed));
   // a trench without bonds shears an unbonded specimen
   ValidationPlan q = p;
   const std::string unbonded = trench_run_text(q, &q.variants[2]);
@@ -261,6 +270,7 @@ TEST_CASE("validate_comparison_and_checks_against_the_bounds", "[validate]") {
 TEST_CASE("validate_lab_replicates_are_new_packings_and_their_mean_is_compared", "[validate]") {
   const ValidationPlan p = load_validation_plan((kSrc / "cases/validation/field.toml").string());
   CHECK(p.lab_replicates == 3);
+  CHECK(p.verify_replicates == 16);
   const std::string trench = trench_run_text(p, nullptr);
   const long long s0 = toml::parse(lab_run_text(p, "aor", trench, 0, 0)).at_path("lab.seed").value_or(-1LL);
   CHECK(toml::parse(lab_run_text(p, "aor", trench, 0, 2)).at_path("lab.seed").value_or(-1LL) == s0 + 5000 + 20000);
