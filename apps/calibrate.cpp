@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -123,24 +124,30 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
   p.workers = static_cast<int>(w);
 
+  auto read_factors = [&](const toml::array& arr, const std::string& where, std::vector<CalibrationFactor>& out) {
+    std::set<std::string> names, keys;
+    int k = 0;
+    for (const auto& node : arr) {
+      if (!node.is_table()) throw CaseError(path + ": " + where + "[" + std::to_string(k) + "] must be a table");
+      cases::TableReader fr(*node.as_table(), path, where + "[" + std::to_string(k++) + "]");
+      CalibrationFactor f;
+      f.name = fr.string("name");
+      f.key = fr.string("key");
+      if (!rule_for(f.key)) fr.fail("key", "a [lab.soil] key (static_friction, rolling_friction, surface_energy, bond_*, steel_*, ...)");
+      f.low = fr.number("low");
+      f.high = fr.number("high");
+      if (!(std::isfinite(f.low) && std::isfinite(f.high) && f.high > f.low)) fr.fail("high", "a finite range with low < high");
+      if (!names.insert(f.name).second) fr.fail("name", "a name not used by another factor");
+      if (!keys.insert(f.key).second) fr.fail("key", "a key not set by another factor");
+      fr.finish();
+      out.push_back(f);
+    }
+    return keys;
+  };
   const toml::array* fa = r.array_of_tables("factors");
   if (!fa) r.fail("factors", "[[calibration.factors]] tables (2 to 6)");
-  std::set<std::string> names, keys;
+  const std::set<std::string> keys = read_factors(*fa, "calibration.factors", p.factors);
   int k = 0;
-  for (const auto& node : *fa) {
-    cases::TableReader fr(*node.as_table(), path, "calibration.factors[" + std::to_string(k++) + "]");
-    CalibrationFactor f;
-    f.name = fr.string("name");
-    f.key = fr.string("key");
-    if (!rule_for(f.key)) fr.fail("key", "a [lab.soil] key (static_friction, rolling_friction, surface_energy, bond_*, steel_*, ...)");
-    f.low = fr.number("low");
-    f.high = fr.number("high");
-    if (!(std::isfinite(f.low) && std::isfinite(f.high) && f.high > f.low)) fr.fail("high", "a finite range with low < high");
-    if (!names.insert(f.name).second) fr.fail("name", "a name not used by another factor");
-    if (!keys.insert(f.key).second) fr.fail("key", "a key not set by another factor");
-    fr.finish();
-    p.factors.push_back(f);
-  }
   if (p.factors.size() < 2 || p.factors.size() > 6) r.fail("factors", "2 to 6 [[calibration.factors]]");
   if (p.design == "bbd" && p.factors.size() < 3) r.fail("design", "\"ccd\" with 2 factors (Box-Behnken needs 3 or more)");
 
@@ -205,6 +212,46 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     if (p.direct_tolerance >= 0.5) dr.fail("tolerance", "a relative error in (0, 0.5)");
     dr.finish();
   }
+  if (const toml::table* st = r.subtable("screen")) {
+    cases::TableReader sr(*st, path, "calibration.screen");
+    p.screen = true;
+    const long long runs = sr.integer("runs", p.screen_runs);
+    if (runs != 12 && runs != 20 && runs != 24) sr.fail("runs", "12, 20 or 24 (a Plackett-Burman design)");
+    p.screen_runs = static_cast<int>(runs);
+    const long long rp2 = sr.integer("replicates", p.screen_replicates);
+    if (rp2 < 1 || rp2 > 10) sr.fail("replicates", "an integer in [1, 10] (DEM runs per row, new packings)");
+    p.screen_replicates = static_cast<int>(rp2);
+    p.screen_alpha = sr.positive("alpha", p.screen_alpha);
+    if (p.screen_alpha >= 0.5) sr.fail("alpha", "a significance level in (0, 0.5)");
+    const toml::array* sf = sr.array_of_tables("factors");
+    if (!sf) sr.fail("factors", "[[calibration.screen.factors]] tables (the candidates)");
+    read_factors(*sf, "calibration.screen.factors", p.screen_factors);
+    const int kk = static_cast<int>(p.screen_factors.size());
+    if (kk < 2 || kk > p.screen_runs - 3)
+      sr.fail("factors", "2 to " + std::to_string(p.screen_runs - 3) + " candidates (at least 2 of the " +
+                             std::to_string(p.screen_runs - 1) + " columns are left as dummies for the error)");
+    for (const auto& f : p.screen_factors) {
+      const KeyRule* kr = rule_for(f.key);
+      if (kr->strict ? !(f.low > kr->min) : !(f.low >= kr->min))
+        throw CaseError(path + ": [calibration.screen] factor " + f.name + " (" + f.key + "): low = " + fmt(f.low) + ", expected " +
+                        (kr->strict ? "> " : ">= ") + fmt(kr->min));
+    }
+    sr.finish();
+  }
+  if (const toml::table* at = r.subtable("ascent")) {
+    cases::TableReader ar(*at, path, "calibration.ascent");
+    if (!p.screen) ar.fail("steps", "a [calibration.screen] first (the path starts from its first-order model)");
+    p.ascent = true;
+    const long long n = ar.integer("steps", p.ascent_steps);
+    if (n < 2 || n > 12) ar.fail("steps", "an integer in [2, 12] (points on the path, the screen centre first)");
+    p.ascent_steps = static_cast<int>(n);
+    p.ascent_lead_step = ar.positive("lead_step", p.ascent_lead_step);
+    if (p.ascent_lead_step > 2) ar.fail("lead_step", "a coded step in (0, 2] for the lead factor");
+    const long long rp3 = ar.integer("replicates", p.ascent_replicates);
+    if (rp3 < 1 || rp3 > 10) ar.fail("replicates", "an integer in [1, 10]");
+    p.ascent_replicates = static_cast<int>(rp3);
+    ar.finish();
+  }
   r.finish();
 
   // The base case, and every design point, must be valid lab cases.
@@ -252,6 +299,13 @@ Eigen::MatrixXd plan_design(const CalibrationPlan& plan) {
 
 std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural, const std::string& layer,
                             long long seed) {
+  std::vector<std::pair<std::string, double>> kv;
+  for (std::size_t j = 0; j < plan.factors.size(); ++j) kv.emplace_back(plan.factors[j].key, natural.at(j));
+  return settings_case_text(plan, kv, layer, seed);
+}
+
+std::string settings_case_text(const CalibrationPlan& plan, const std::vector<std::pair<std::string, double>>& settings,
+                               const std::string& layer, long long seed) {
   toml::table root;
   try {
     root = toml::parse(plan.base_text, plan.base_case);
@@ -269,7 +323,7 @@ std::string point_case_text(const CalibrationPlan& plan, const std::vector<doubl
     for (const auto& [ln, kv] : plan.layer_fixed)
       if (ln == layer)
         for (const auto& [key, v] : kv) soil->insert_or_assign(key, v);
-  for (std::size_t j = 0; j < plan.factors.size(); ++j) soil->insert_or_assign(plan.factors[j].key, natural[j]);
+  for (const auto& [key, v] : settings) soil->insert_or_assign(key, v);
   std::ostringstream os;
   os << "# written by trench-simulation calibrate from " << plan.base_case << "\n" << root << "\n";
   return os.str();
@@ -302,7 +356,32 @@ Verification verification_of(const std::vector<PointResult>& rs, const std::stri
 }
 }  // namespace
 
-ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate) {
+RefineStep next_model_target(const std::vector<std::pair<double, double>>& path, double target) {
+  if (path.empty()) throw std::invalid_argument("next_model_target: no step measured yet");
+  RefineStep r;
+  const auto& last = path.back();
+  r.model_target = last.first + (target - last.second);   // the bias correction
+  r.rule = "bias correction";
+  if (path.size() < 2) return r;
+  const double n = static_cast<double>(path.size());
+  double mx = 0, my = 0;
+  for (const auto& [x, y] : path) mx += x / n, my += y / n;
+  double sxx = 0, sxy = 0;
+  for (const auto& [x, y] : path) sxx += (x - mx) * (x - mx), sxy += (x - mx) * (y - my);
+  if (!(sxx > 0)) return r;
+  const double b = sxy / sxx;
+  r.slope = b;
+  if (!(b >= 0.2 && b <= 5)) {
+    r.rule = "bias correction (the line's slope " + fmt(b) + " is outside [0.2, 5])";
+    return r;
+  }
+  r.model_target = mx + (target - my) / b;
+  r.rule = "line through " + std::to_string(path.size()) + " steps (DEM = " + fmt(my) + " + " + fmt(b) + " (fit - " + fmt(mx) + "))";
+  return r;
+}
+
+ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate,
+                             const PictureFn& pictures) {
   fs::create_directories(out_dir);
   const Eigen::MatrixXd D = plan_design(plan);
   const int n = static_cast<int>(D.rows()), k = static_cast<int>(plan.factors.size());
@@ -316,6 +395,10 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     j.hash = dem::fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
     return j;
   };
+
+  // 0. the screen and the ascent (optional), reported before the response surface
+  std::ostringstream stage_md;
+  const ordered_json stages = run_screen_and_ascent(plan, out_dir, evaluate, stage_md);
 
   // 1. the design, `replicates` times (replicate r of run i: seed base + i + 10000 r)
   const int R = plan.replicates, RV = plan.verify_replicates;
@@ -411,21 +494,27 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   long long refine_runs = 0;
   if (plan.refine_steps > 0) {
     std::vector<Eigen::VectorXd> x(T);
-    std::vector<double> offset(T, 0.0), mean(T);
+    std::vector<double> mean(T);
     for (std::size_t t = 0; t < T; ++t) {
       x[t] = inv[t].closest.x;
       mean[t] = sol[t]["verified"].get<double>();
       sol[t]["unrefined"] = {{"coded", sol[t]["coded"]}, {"settings", sol[t]["settings"]}, {"predicted", sol[t]["predicted"]},
                              {"verified", sol[t]["verified"]}, {"verification_error", sol[t]["verification_error"]},
+                             {"verified_sd", sol[t]["verified_sd"]}, {"verified_runs", sol[t]["verified_runs"]},
                              {"runs_not_finished", sol[t]["runs_not_finished"]}};
       sol[t]["refinement"] = ordered_json::array();
     }
+    // (model target, DEM mean) of every step so far, per target; step 0 is the first solution
+    std::vector<std::vector<std::pair<double, double>>> path(T);
+    for (std::size_t t = 0; t < T; ++t) path[t].push_back({plan.targets[t].value, mean[t]});
     for (int step = 1; step <= plan.refine_steps; ++step) {
       std::vector<PointJob> rj;
       std::vector<double> model_target(T);
+      std::vector<std::string> rule(T);
       for (std::size_t t = 0; t < T; ++t) {
-        offset[t] += plan.targets[t].value - mean[t];
-        model_target[t] = plan.targets[t].value + offset[t];
+        const RefineStep rs = next_model_target(path[t], plan.targets[t].value);
+        model_target[t] = rs.model_target;
+        rule[t] = rs.rule;
         calibration::InverseOptions io;
         io.anchor = x[t];
         x[t] = calibration::inverse_solve(fit.model, model_target[t], io).closest.x;
@@ -450,8 +539,10 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
         ordered_json nat;
         for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
         const double err = (vf.mean - plan.targets[t].value) / plan.targets[t].value;
+        path[t].push_back({model_target[t], vf.mean});
         ordered_json st = {{"step", step},
                            {"model_target", model_target[t]},
+                           {"rule", rule[t]},
                            {"coded", std::vector<double>(x[t].data(), x[t].data() + x[t].size())},
                            {"settings", nat},
                            {"predicted", fit.model.predict(x[t])},
@@ -579,6 +670,8 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   ordered_json fj = ordered_json::array();
   for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
   j["factors"] = fj;
+  if (!stages["screen"].is_null()) j["screen"] = stages["screen"];
+  if (!stages["ascent"].is_null()) j["ascent"] = stages["ascent"];
   j["fit"] = fit_j;
   if (!plan.layer_parameters.empty()) {
     ordered_json lf;
@@ -619,6 +712,8 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       md << "| " << ln << " | " << st << " |\n";
     }
   }
+  md << stage_md.str();
+  if (plan.screen) md << "\n## Response surface\n";
   md << "\nFit: R² " << fmt(fit.r2) << ", adjusted " << fmt(fit.adj_r2) << ", predicted " << fmt(fit.pred_r2) << ", model p "
      << fmt(fit.model_p);
   if (fit.lack_of_fit) md << ", lack of fit p " << fmt(fit.lack_of_fit->p);
@@ -640,14 +735,17 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   };
   if (plan.refine_steps > 0) {
     md << "\nThe table gives the solutions after " << plan.refine_steps << " bias-corrected refinement step(s) (" << refine_runs
-       << " DEM runs): step s re-solves the fit, nearest the previous solution, for the target plus the misses the DEM measured so far "
-          "(target − DEM mean at each earlier solution), and verifies there with new packings.\n\n"
-       << "| layer | step | fit solved for | settings | DEM verification | error |\n|---|---|---|---|---|---|\n";
+       << " DEM runs): each step re-solves the fit, nearest the previous solution, for a corrected target and verifies there with "
+          "new packings. Step 1 solves for the target plus the miss the DEM measured at the first solution; later steps fit the line "
+          "DEM mean = a + b (fit's target) through all steps so far and solve it for the target (when 0.2 <= b <= 5; else the "
+          "bias correction again), since a bias correction alone oscillates when the DEM responds more strongly than the fit.\n\n"
+       << "| layer | step | fit solved for | rule | settings | DEM verification | error |\n|---|---|---|---|---|---|---|\n";
     for (const auto& x : sol) {
       auto row = [&](const std::string& step, const ordered_json& st, const std::string& solved_for) {
         std::string set;
         for (const auto& [key, val] : st["settings"].items()) set += (set.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
-        md << "| " << x["layer"].get<std::string>() << " | " << step << " | " << solved_for << " | " << set << " | " << fmt(st["verified"])
+        md << "| " << x["layer"].get<std::string>() << " | " << step << " | " << solved_for << " | "
+           << (st.contains("rule") ? st["rule"].get<std::string>() : std::string("the target")) << " | " << set << " | " << fmt(st["verified"])
            << " | " << fmt(100 * st["verification_error"].get<double>()) << " % |\n";
       };
       row("0 (response surface)", x["unrefined"], fmt(x["target"]));
@@ -682,6 +780,30 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
          << fmt(100 * r["worst_verification_error"].get<double>()) << " % | " << (r["bar_met"].get<bool>() ? "met" : "missed") << " |\n";
   }
 
+  if (pictures) {
+    const CalibrationPictures pics = pictures(out_dir, j, fit);
+    j["pictures"] = pics.files;
+    md << "\n## Figures\n\n";
+    if (!pics.skipped.empty()) {
+      j["pictures_skipped"] = pics.skipped;
+      md << "Not drawn: " << pics.skipped << "\n";
+    }
+    const std::map<std::string, std::string> caption = {
+        {"effects.png", "The fitted terms' |t| (coefficient over its standard error) in Pareto order; the dashed line is the two-sided 5 % critical value."},
+        {"screen.png", "The Plackett–Burman screen: each candidate's |t| (effect over the dummies' RMS effect) in Pareto order; the dashed line is the critical value."},
+        {"ascent.png", "The DEM response along the path of steepest ascent (or descent), the layers' targets marked."},
+        {"verification.png", "Each layer's verification error at every step and by the direct route; the whiskers are the standard error of "
+                             "the mean of its runs (sd / sqrt(n), over the target), against the bar."}};
+    for (const auto& f : pics.files) {
+      const auto it = caption.find(f);
+      md << "![" << f << "](" << f << ")\n\n"
+         << (it != caption.end() ? it->second
+                                 : "The fitted response over the two factors with the largest linear |t|, the others at the layer's "
+                                   "calibrated point (red); the black line is the target. A refined point lies off that line by the "
+                                   "bias of the fit that the refinement corrects.")
+         << "\n\n";
+    }
+  }
   calibration::write_json_atomic(out_dir, "calibration.json", j);
   write_file_atomic(out_dir / "parameters.toml", params.str());
   write_file_atomic(out_dir / "REPORT.md", md.str());

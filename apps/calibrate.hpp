@@ -14,10 +14,11 @@
 //   design = "ccd"               # "ccd" (rotatable central composite) or "bbd" (Box-Behnken)
 //   centre_points = 3
 //   replicates = 1               # DEM runs per design point (new packings)
-//   refine_steps = 0             # 0..3 bias-corrected re-solves: step s solves the fit for the target
-//                                # plus the measured misses so far (target - DEM mean at each earlier
-//                                # solution), nearest the previous solution, and verifies there; the
-//                                # last step's solution is the calibration (seeds base + 4000 + 10 s + t + 10000 r)
+//   refine_steps = 0             # 0..3 corrected re-solves: step 1 solves the fit for the target plus
+//                                # the miss the DEM measured at the first solution, later steps for the
+//                                # target on the line DEM = a + b (fit's target) through the steps so far
+//                                # (next_model_target), each nearest the previous solution and verified
+//                                # there; the last step's solution is the calibration (seeds base + 4000 + 10 s + t + 10000 r)
 //   verify_replicates = 1        # DEM runs per verification (default: replicates); replicate r of
 //                                # a verification keeps its seed whatever the count, so raising it reuses the cache
 //   workers = 2                  # DEM runs at once (each on one thread)
@@ -26,6 +27,13 @@
 //   name = "X3"  key = "rolling_friction"  low = 0.1  high = 0.3    # a [lab.soil] key, natural units
 //   [[calibration.targets]]      # one per layer
 //   layer = "surface"  value = 28.34
+//   [calibration.screen]         # optional: the paper's Plackett-Burman screen first (reported, and
+//   runs = 12                    # checked against the factors above: they should be its significant ones)
+//   replicates = 2  alpha = 0.05 # DEM runs per row (mean; a run that does not finish is left out)
+//   [[calibration.screen.factors]]   # 2 to runs - 3 candidates; the other columns are dummies
+//   name = "X1"  key = "restitution"  low = 0.2  high = 0.8
+//   [calibration.ascent]         # optional, after the screen: steepest ascent toward the targets' mean
+//   steps = 6  lead_step = 0.4  replicates = 2   # points s = 0..steps-1 (coded screen units), DEM at each
 //   [calibration.direct]         # optional: also the direct route, BOBYQA on the DEM response
 //   max_evaluations = 16         # per target (>= 2k + 2); each evaluation = `replicates` DEM runs
 //   replicates = 2               # DEM runs per evaluation (new packings), their mean is the response
@@ -40,6 +48,8 @@
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+
+#include "apps/calibration_pictures.hpp"
 
 namespace trench::apps {
 
@@ -68,6 +78,17 @@ struct CalibrationPlan {
   // direct-route runs (empty: none)
   std::string layer_parameters;
   std::vector<std::pair<std::string, std::vector<std::pair<std::string, double>>>> layer_fixed;
+  // [calibration.screen] (optional): a Plackett-Burman screen of candidate factors, the paper's
+  // first stage; its dummy columns give the effects' error
+  bool screen = false;
+  int screen_runs = 12, screen_replicates = 1;
+  double screen_alpha = 0.05;
+  std::vector<CalibrationFactor> screen_factors;
+  // [calibration.ascent] (optional, needs the screen): the path of steepest ascent (or descent)
+  // from the screen's first-order model of its significant factors, toward the targets' mean
+  bool ascent = false;
+  int ascent_steps = 6, ascent_replicates = 1;
+  double ascent_lead_step = 0.4;   // coded units of the screen, for the lead factor
   // the direct route ([calibration.direct]); direct = false without that table
   bool direct = false;
   int direct_max_evaluations = 16, direct_replicates = 2;
@@ -112,11 +133,42 @@ Eigen::MatrixXd plan_design(const CalibrationPlan& plan);
 /// are set too (before the factors).
 std::string point_case_text(const CalibrationPlan& plan, const std::vector<double>& natural,
                             const std::string& layer = "", long long seed = -1);
+/// The same for any [lab.soil] settings (key, natural value), in order (the screen's points).
+std::string settings_case_text(const CalibrationPlan& plan, const std::vector<std::pair<std::string, double>>& settings,
+                               const std::string& layer = "", long long seed = -1);
+
+/// The screen and the ascent of the plan ([calibration.screen], [calibration.ascent]): runs them
+/// through `evaluate` (seeds base + 6000 + row + 10000 r and base + 7000 + step + 10000 r; a run
+/// that does not finish is left out of its row's mean), writes DIR/screen.csv and DIR/ascent.csv,
+/// appends their sections to `md` and returns {"screen": ..., "ascent": ...} (null when not asked).
+/// Throws std::runtime_error when no run of a screen row finished.
+nlohmann::ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const std::filesystem::path& out_dir,
+                                             const Evaluator& evaluate, std::ostream& md);
+
+/// The refinement's next model target (what the fit is solved for) from the steps so far, each
+/// (model target, DEM mean) with step 0 = (target, DEM at the first solution). One step: the
+/// bias correction, last model target + (target - last DEM mean). Two or more: the least-squares
+/// line DEM = a + b (model target) through all of them, solved for the target, when its slope b
+/// lies in [0.2, 5] (the DEM's response to the fit's target along the path; a bias correction alone
+/// oscillates when b is far from 1); else the bias correction. `rule` says which.
+struct RefineStep {
+  double model_target = 0;
+  double slope = 1;
+  std::string rule;
+};
+RefineStep next_model_target(const std::vector<std::pair<double, double>>& path, double target);
+
+/// Draws the report's pictures into a folder (apps/calibration_pictures.hpp's
+/// draw_calibration_pictures, or a stand-in in tests).
+using PictureFn = std::function<CalibrationPictures(const std::filesystem::path&, const nlohmann::ordered_json&,
+                                                    const calibration::FitResult&)>;
 
 /// The whole pipeline (with the direct route when the plan asks); writes DIR/design.csv,
 /// DIR/direct.csv (direct route), DIR/calibration.json, DIR/parameters.toml and
-/// DIR/REPORT.md (each atomically) and returns calibration.json's content.
+/// DIR/REPORT.md (each atomically) and returns calibration.json's content. With `pictures`,
+/// the PNGs it draws are listed in calibration.json (`pictures`, or `pictures_skipped` with the
+/// reason) and shown in REPORT.md.
 nlohmann::ordered_json run_calibration(const CalibrationPlan& plan, const std::filesystem::path& out_dir,
-                                       const Evaluator& evaluate);
+                                       const Evaluator& evaluate, const PictureFn& pictures = {});
 
 }  // namespace trench::apps

@@ -10,6 +10,8 @@
 #include "apps/calibrate.hpp"
 #include "apps/case_reader.hpp"
 #include "apps/child_runs.hpp"
+#include "apps/xvfb_reexec.hpp"
+#include "viz_offscreen/display.hpp"
 #include "apps/cmd_lab.hpp"
 
 #ifdef TRENCH_HAVE_MPI
@@ -249,7 +251,7 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& out_dir) 
 
 }  // namespace
 
-int run_calibrate(const std::string& plan_path, const std::string& out_dir, int workers) {
+int run_calibrate(const std::string& plan_path, const std::string& out_dir, int workers, bool pictures) {
   const CalibrationPlan plan = load_calibration_plan(plan_path);
   const int w = workers > 0 ? workers : plan.workers;
   const fs::path out(out_dir);
@@ -268,9 +270,9 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
       if (rank == 0) {
         print_start(plan_path, plan, out, "on " + std::to_string(size - 1) + " MPI worker rank(s)");
         try {
-          print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) {
-                          return mpi_dispatch(jobs, plan, out, size);
-                        }),
+          print_summary(run_calibration(
+                            plan, out, [&](const std::vector<PointJob>& jobs) { return mpi_dispatch(jobs, plan, out, size); },
+                            pictures ? PictureFn(draw_calibration_pictures) : PictureFn()),
                         out_dir);
         } catch (const std::exception& e) {
           std::fprintf(stderr, "error: %s\n", e.what());
@@ -287,7 +289,8 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
   }
 #endif
   print_start(plan_path, plan, out, std::to_string(w) + " at once");
-  print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_jobs(jobs, plan, out, w); }),
+  print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_jobs(jobs, plan, out, w); },
+                                pictures ? PictureFn(draw_calibration_pictures) : PictureFn()),
                 out_dir);
   return 0;
 }
@@ -298,10 +301,28 @@ void register_calibrate(CLI::App& app) {
   auto* plan = new std::string;
   auto* out = new std::string("out/calibration");
   auto* workers = new int(0);
+  auto* pictures = new bool(true);
   sub->add_option("--plan", *plan, "calibration plan (TOML: [calibration], factors, targets)")->required()->check(CLI::ExistingFile);
+  sub->add_flag("--no-pictures{false}", *pictures, "skip the report's PNGs (no X display needed; without one the command re-runs "
+                                                   "itself under xvfb-run -a when installed)");
   sub->add_option("--out", *out, "output folder (its runs/ is the cache)");
   sub->add_option("--workers", *workers, "DEM runs at once (overrides the plan)")->check(CLI::Range(1, 256));
-  sub->callback([=] { exit_code() = run_calibrate(*plan, *out, *workers); });
+  sub->callback([=] {
+#ifdef TRENCH_HAVE_MPI
+    const bool mpi = launched_by_mpirun();
+#else
+    const bool mpi = false;
+#endif
+    if (*pictures && !mpi) {   // under mpirun a re-run would leave the MPI job: rank 0 then says why they were skipped
+      std::string why;
+      if (!viz::display_available(&why)) {
+        std::string why_not;
+        reexec_under_xvfb("calibrate", why, why_not);   // returns only when it could not re-run
+        std::fprintf(stderr, "calibrate: no X display (%s; %s): the PNGs will be skipped\n", why.c_str(), why_not.c_str());
+      }
+    }
+    exit_code() = run_calibrate(*plan, *out, *workers, *pictures);
+  });
 }
 
 }  // namespace trench::apps

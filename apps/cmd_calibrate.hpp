@@ -8,5 +8,5 @@ namespace trench::apps {
 // each, up to `workers` at once), each cached in DIR/runs/<hash>/ (its case.toml, log.txt and
 // out/), so a rerun or an interrupted calibration only runs what is missing.
 void register_calibrate(CLI::App& app);
-int run_calibrate(const std::string& plan_path, const std::string& out_dir, int workers);
+int run_calibrate(const std::string& plan_path, const std::string& out_dir, int workers, bool pictures = true);
 }  // namespace trench::apps

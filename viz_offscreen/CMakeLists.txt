@@ -17,6 +17,7 @@ add_library(trench_viz STATIC
   snapshot.cpp
   paraview.cpp
   plot.cpp
+  contour.cpp
   png_stats.cpp)
 target_include_directories(trench_viz PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_viz

@@ -10,6 +10,9 @@
 #include <vtkNew.h>
 #include <vtkPen.h>
 #include <vtkPlotArea.h>
+#include <vtkPlotBar.h>
+#include <vtkPlotPoints.h>
+#include <vtkStringArray.h>
 #include <vtkPlotLine.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
@@ -177,8 +180,20 @@ void render_plot(const PlotSpec& spec) {
 
   for (std::size_t k = 0; k < spec.series.size(); ++k) {
     const auto& s = spec.series[k];
-    add_line(chart, make_table({{"x", s.x}, {"y", s.y}}), kSeries[k % std::size(kSeries)], 2.0f,
-             s.name, true);
+    const Rgb c = s.colour ? *s.colour : kSeries[k % std::size(kSeries)];
+    auto table = make_table({{"x", s.x}, {"y", s.y}});
+    if (s.style == PlotSeries::Style::Points) {
+      auto* pts = vtkPlotPoints::SafeDownCast(chart->AddPlot(vtkChart::POINTS));
+      pts->SetInputData(table, 0, 1);
+      pts->SetColor(c.r, c.g, c.b, 255);
+      pts->SetMarkerStyle(vtkPlotPoints::CIRCLE);
+      pts->SetMarkerSize(4.0f * s.width);
+      pts->SetLabel(s.name);
+      pts->SetLegendVisibility(!s.name.empty());
+    } else {
+      auto* line = add_line(chart, table, c, s.width, s.name, !s.name.empty());
+      if (s.style == PlotSeries::Style::Segments) line->SetPolyLine(false);
+    }
   }
 
   for (std::size_t k = 0; k < spec.markers.size(); ++k) {
@@ -203,6 +218,12 @@ void render_plot(const PlotSpec& spec) {
   }
   bottom->SetRange(x0, x1);
   left->SetRange(y0, y1);
+  if (!spec.x_ticks.empty()) {
+    vtkNew<vtkDoubleArray> pos;
+    vtkNew<vtkStringArray> names;
+    for (const auto& [x, name] : spec.x_ticks) pos->InsertNextValue(x), names->InsertNextValue(name);
+    bottom->SetCustomTickPositions(pos, names);
+  }
 
   // First render lays out the axes; their scene positions then place the marker labels.
   view->GetRenderWindow()->Render();
@@ -237,6 +258,87 @@ void render_plot(const PlotSpec& spec) {
     view->GetRenderer()->AddActor2D(text);
     labels.push_back(text);
   }
+  view->GetRenderWindow()->Render();
+  detail::write_window_png(view->GetRenderWindow(), spec.path);
+  view->GetRenderWindow()->Finalize();
+}
+
+void render_bar_chart(const BarSpec& spec) {
+  if (spec.width < 64 || spec.height < 64 || spec.width > 16384 || spec.height > 16384)
+    throw std::invalid_argument("viz::render_bar_chart: image size out of range");
+  if (spec.path.empty()) throw std::invalid_argument("viz::render_bar_chart: no output path");
+  if (spec.categories.empty()) throw std::invalid_argument("viz::render_bar_chart: no categories");
+  if (spec.series.empty()) throw std::invalid_argument("viz::render_bar_chart: no series");
+  Range ry;
+  ry.add(0.0);
+  for (const auto& s : spec.series) {
+    if (s.values.size() != spec.categories.size())
+      throw std::invalid_argument("viz::render_bar_chart: series '" + s.name + "' has " + std::to_string(s.values.size()) +
+                                  " values for " + std::to_string(spec.categories.size()) + " categories");
+    for (double v : s.values) ry.add(v);
+  }
+  for (const auto& m : spec.markers) {
+    if (m.orientation != Marker::Orientation::Horizontal)
+      throw std::invalid_argument("viz::render_bar_chart: only horizontal markers");
+    ry.add(m.value);
+  }
+  require_display();
+  const std::size_t n = spec.categories.size();
+  const double x0 = 0.4, x1 = static_cast<double>(n) + 0.6;
+  auto [y0, y1] = spec.y_range ? *spec.y_range : ry.padded(0.06);
+  if (!spec.y_range && ry.lo >= 0) y0 = 0;
+  if (!(y1 > y0)) throw std::invalid_argument("viz::render_bar_chart: empty axis range");
+
+  vtkNew<vtkContextView> view;
+  view->GetRenderWindow()->SetOffScreenRendering(1);
+  view->GetRenderWindow()->SetMultiSamples(0);
+  view->GetRenderWindow()->SetSize(spec.width, spec.height);
+  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+  vtkNew<vtkChartXY> chart;
+  view->GetScene()->AddItem(chart);
+  const int font = std::max(10, spec.height / 45);
+  chart->SetTitle(spec.title);
+  chart->GetTitleProperties()->SetFontSize(font + 4);
+  detail::apply_font(chart->GetTitleProperties(), true);
+  detail::apply_font(chart->GetLegend()->GetLabelProperties());
+  chart->GetLegend()->GetLabelProperties()->SetFontSize(font);
+  chart->SetShowLegend(spec.series.size() > 1 || !spec.markers.empty());
+  chart->SetAutoAxes(false);
+  chart->SetBarWidthFraction(0.8f);
+
+  std::vector<double> xs;
+  for (std::size_t i = 0; i < n; ++i) xs.push_back(static_cast<double>(i + 1));
+  for (std::size_t k = 0; k < spec.series.size(); ++k) {
+    const auto& s = spec.series[k];
+    const Rgb c = s.colour ? *s.colour : kSeries[k % std::size(kSeries)];
+    auto* bar = vtkPlotBar::SafeDownCast(chart->AddPlot(vtkChart::BAR));
+    bar->SetInputData(make_table({{"x", xs}, {"y", s.values}}), 0, 1);
+    bar->SetColor(c.r, c.g, c.b, 255);
+    bar->SetLabel(s.name);
+  }
+  for (std::size_t k = 0; k < spec.markers.size(); ++k) {
+    const auto& m = spec.markers[k];
+    const Rgb c = m.colour ? *m.colour : kMarkers[k % std::size(kMarkers)];
+    add_line(chart, make_table({{"x", {x0, x1}}, {"y", {m.value, m.value}}}), c, 1.5f, m.label, !m.label.empty(), vtkPen::DASH_LINE);
+  }
+  auto* bottom = chart->GetAxis(vtkAxis::BOTTOM);
+  auto* left = chart->GetAxis(vtkAxis::LEFT);
+  left->SetTitle(spec.ylabel);
+  bottom->SetTitle("");
+  for (auto* axis : {bottom, left}) {
+    axis->SetBehavior(vtkAxis::FIXED);
+    axis->GetTitleProperties()->SetFontSize(font + 1);
+    axis->GetLabelProperties()->SetFontSize(font);
+    detail::apply_font(axis->GetTitleProperties(), true);
+    detail::apply_font(axis->GetLabelProperties());
+  }
+  bottom->SetRange(x0, x1);
+  left->SetRange(y0, y1);
+  vtkNew<vtkDoubleArray> pos;
+  vtkNew<vtkStringArray> names;
+  for (std::size_t i = 0; i < n; ++i) pos->InsertNextValue(xs[i]), names->InsertNextValue(spec.categories[i]);
+  bottom->SetCustomTickPositions(pos, names);
+  bottom->GetGridPen()->SetLineType(vtkPen::NO_PEN);
   view->GetRenderWindow()->Render();
   detail::write_window_png(view->GetRenderWindow(), spec.path);
   view->GetRenderWindow()->Finalize();

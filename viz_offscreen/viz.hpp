@@ -1,6 +1,7 @@
 #pragma once
 // viz_offscreen: everything, in one include.
 #include "viz_offscreen/colour.hpp"
+#include "viz_offscreen/contour.hpp"
 #include "viz_offscreen/display.hpp"
 #include "viz_offscreen/paraview.hpp"
 #include "viz_offscreen/plot.hpp"

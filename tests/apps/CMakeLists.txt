@@ -8,7 +8,7 @@ endforeach()
 trench_add_test(apps_tests SOURCES ${APPS_TEST_SOURCES} LIBS trench_apps_core)
 
 # The calibration pipeline (issue #5 §3) with a closed-form response in place of the DEM.
-trench_add_test(calibrate_tests SOURCES test_calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate.cpp
+trench_add_test(calibrate_tests SOURCES test_calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate_screen.cpp
                 ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp LIBS trench_lab trench_apps_core trench_calibration LABELS calibration)
 
 # `calibrate` under mpirun gives what it gives on one machine: a tiny real calibration (9 + 1
@@ -33,3 +33,8 @@ if(TARGET trench_apps_trench AND TARGET trench_viz)
                   ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
                   LIBS trench_apps_trench trench_lab trench_validation)
 endif()
+
+# The calibration report's PNGs (apps/calibration_pictures.cpp) on a closed-form pipeline run.
+trench_add_test(calibration_pictures_tests SOURCES test_calibration_pictures.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate_screen.cpp
+                ${PROJECT_SOURCE_DIR}/apps/calibration_pictures.cpp ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp
+                LIBS trench_lab trench_apps_core trench_calibration trench_viz LABELS viz calibration)

@@ -15,6 +15,7 @@
 
 #include "apps/calibrate.hpp"
 #include "apps/case_reader.hpp"
+#include "calibration/designs.hpp"
 
 namespace fs = std::filesystem;
 using trench::apps::CalibrationPlan;
@@ -339,6 +340,49 @@ TEST_CASE("calibrate_layer_parameters_are_set_in_each_layers_runs_and_the_refine
   CHECK_THAT(err("x = 1\n"), Catch::Contains("[layers.<name>]"));
 }
 
+TEST_CASE("calibrate_refinement_fits_a_line_when_the_dem_responds_more_strongly_than_the_fit", "[calibration][apps]") {
+  // Away from the design the "DEM" responds twice as strongly as the fit: g = 32 + 2 (f - 32). The
+  // bias correction alone would swing between the two sides (30 -> 28, then 32, then 28 ...); the
+  // second step's line through the first two steps has slope 2 and hits the target.
+  Dir d;
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors, "refine_steps = 2\n").string());
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) {
+      PointResult r = evaluate_one(job, nullptr);
+      if (job.label.rfind("design", 0) != 0) r.response = 32 + 2 * (r.response - 32);
+      out.push_back(r);
+    }
+    return out;
+  });
+  for (const auto& s : j["solutions"]) {
+    const double target = s["target"].get<double>();
+    const double first = 32 + 2 * (target - 32);
+    CHECK(s["unrefined"]["verified"].get<double>() == Approx(first).epsilon(1e-6));
+    REQUIRE(s["refinement"].size() == 2);
+    CHECK(s["refinement"][0]["rule"].get<std::string>() == "bias correction");
+    CHECK(s["refinement"][0]["verified"].get<double>() == Approx(32 + 2 * (2 * target - first - 32)).epsilon(1e-6));
+    CHECK_THAT(s["refinement"][1]["rule"].get<std::string>(), Catch::Contains("line through 2 steps"));
+    CHECK(std::abs(s["verification_error"].get<double>()) < 1e-6);
+  }
+}
+
+TEST_CASE("calibrate_next_model_target_bias_line_and_fallback", "[calibration][apps]") {
+  using trench::apps::next_model_target;
+  CHECK_THROWS_AS(next_model_target({}, 10), std::invalid_argument);
+  auto r = next_model_target({{10, 12}}, 10);   // one step: bias correction
+  CHECK(r.model_target == Approx(8));
+  CHECK(r.rule == "bias correction");
+  r = next_model_target({{10, 12}, {8, 9}}, 10);   // slope 1.5 through (10, 12), (8, 9)
+  CHECK(r.slope == Approx(1.5));
+  CHECK(r.model_target == Approx(8 + 1.0 / 1.5));
+  r = next_model_target({{10, 12}, {8, 14}}, 10);   // a negative slope (noise): bias correction from the last step
+  CHECK(r.model_target == Approx(8 + (10 - 14)));
+  CHECK_THAT(r.rule, Catch::Contains("outside [0.2, 5]"));
+  r = next_model_target({{10, 12}, {10, 11}}, 10);   // no spread in the fit's target: bias correction
+  CHECK(r.model_target == Approx(10 + (10 - 11)));
+}
+
 TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {
   Dir d;
   const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors).string());
@@ -424,4 +468,149 @@ TEST_CASE("calibrate_direct_route_reaches_the_targets_and_is_compared_with_the_r
   // a budget below BOBYQA's start set is refused, naming the key
   CHECK_THROWS_WITH(trench::apps::load_calibration_plan(d.plan(kFactors, "[calibration.direct]\nmax_evaluations = 5\n").string()),
                     Catch::Contains("max_evaluations"));
+}
+
+TEST_CASE("calibrate_report_lists_the_pictures_or_says_why_they_were_not_drawn", "[calibration][apps]") {
+  Dir d;
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(kFactors).string());
+  auto eval = [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) out.push_back(evaluate_one(job, nullptr));
+    return out;
+  };
+  int calls = 0;
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", eval,
+                                               [&](const fs::path& dir, const nlohmann::ordered_json& cj, const calibration::FitResult& fit) {
+                                                 ++calls;
+                                                 CHECK(dir == d.p / "out");
+                                                 CHECK(cj["solutions"].size() == 2);
+                                                 CHECK(fit.n == static_cast<int>(cj["runs"].get<long long>()));
+                                                 return trench::apps::CalibrationPictures{{"effects.png", "contours_surface.png"}, ""};
+                                               });
+  CHECK(calls == 1);
+  CHECK(j["pictures"].size() == 2);
+  std::ifstream f(d.p / "out" / "REPORT.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  CHECK_THAT(ss.str(), Catch::Contains("![effects.png](effects.png)") && Catch::Contains("![contours_surface.png](contours_surface.png)"));
+  const auto k = trench::apps::run_calibration(plan, d.p / "out2", eval, [](const fs::path&, const nlohmann::ordered_json&, const calibration::FitResult&) {
+    return trench::apps::CalibrationPictures{{}, "no X display (test)"};
+  });
+  CHECK(k["pictures_skipped"].get<std::string>() == "no X display (test)");
+  std::ifstream f2(d.p / "out2" / "REPORT.md");
+  std::stringstream s2;
+  s2 << f2.rdbuf();
+  CHECK_THAT(s2.str(), Catch::Contains("Not drawn: no X display (test)"));
+}
+
+namespace {
+const char* kScreen = R"(
+[calibration.screen]
+runs = 12
+replicates = 1
+[[calibration.screen.factors]]
+name = "X1"
+key = "restitution"
+low = 0.2
+high = 0.8
+[[calibration.screen.factors]]
+name = "X3"
+key = "rolling_friction"
+low = 0.1
+high = 0.3
+[[calibration.screen.factors]]
+name = "X5"
+key = "steel_static_friction"
+low = 0.3
+high = 0.5
+[[calibration.screen.factors]]
+name = "X7"
+key = "surface_energy"
+low = 5
+high = 15
+[calibration.ascent]
+steps = 5
+lead_step = 0.5
+)";
+}  // namespace
+
+TEST_CASE("calibrate_screen_finds_the_factors_that_matter_and_the_ascent_climbs_toward_the_targets", "[calibration][apps]") {
+  // In the screen and on the path the "DEM" is first-order and does not read the restitution:
+  // 20 + 30 rf + 8 mu + 0.4 g, plus in the screen a scatter along the last dummy column (so the
+  // dummies give an error, orthogonal to every candidate).
+  // The screen must find X3, X5, X7 and not X1; the targets' mean (35) lies above the screen's
+  // (33.2), so the path climbs, X3 leading (the largest coefficient), +2.27 a step: the deep
+  // target (40) is best met 3 steps up, the surface one (30) at the centre.
+  Dir d;
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(std::string(kFactors) + kScreen, "", 40.0).string());
+  REQUIRE(plan.screen);
+  REQUIRE(plan.ascent);
+  const Eigen::MatrixXd pb = calibration::plackett_burman(12);
+  int n = 0;
+  std::vector<std::string> labels;
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) {
+      labels.push_back(job.label);
+      PointResult r = evaluate_one(job, nullptr);
+      if (job.label.rfind("screen", 0) == 0 || job.label.rfind("ascent", 0) == 0) {
+        const toml::table t = toml::parse(job.case_text);
+        const toml::table& soil = *t["lab"]["soil"].as_table();
+        r.response = 20 + 30 * soil["rolling_friction"].value_or(0.0) + 8 * soil["steel_static_friction"].value_or(0.0) +
+                     0.4 * soil["surface_energy"].value_or(0.0);
+        if (job.label.rfind("screen", 0) == 0) r.response += 0.05 * pb(std::stoi(job.label.substr(7)) - 1, 10);   // along the last dummy
+        ++n;
+      }
+      out.push_back(r);
+    }
+    return out;
+  });
+  CHECK(labels.front() == "screen 1");
+  REQUIRE(j.contains("screen"));
+  const auto& sc = j["screen"];
+  CHECK(sc["dem_runs"].get<int>() == 12);
+  CHECK(sc["df"].get<int>() == 7);   // 11 columns - 4 candidates
+  CHECK(sc["significant"].get<std::vector<std::string>>() == std::vector<std::string>{"X3", "X5", "X7"});
+  CHECK(sc["factors"][2]["effect"].get<double>() == Approx(1.6).margin(0.1));   // 8 x (0.5 - 0.3)
+  CHECK(sc["response_surface_not_significant"].empty());
+  CHECK(sc["significant_not_in_response_surface"].empty());
+  const auto& as = j["ascent"];
+  CHECK(as["direction"].get<std::string>() == "ascent");
+  CHECK(as["lead"].get<std::string>() == "X3");
+  REQUIRE(as["steps"].size() == 5);
+  CHECK(as["steps"][1]["mean"].get<double>() - as["steps"][0]["mean"].get<double>() == Approx(2.27).margin(0.1));
+  CHECK(as["best_step_per_target"]["deep"].get<int>() == 3);
+  CHECK(as["best_step_per_target"]["surface"].get<int>() == 0);
+  // the restitution stays at the screen's centre on the path (not significant)
+  for (const auto& st : as["steps"]) CHECK(st["settings"]["restitution"].get<double>() == Approx(0.5));
+  CHECK(fs::exists(d.p / "out" / "screen.csv"));
+  CHECK(fs::exists(d.p / "out" / "ascent.csv"));
+  std::ifstream f(d.p / "out" / "REPORT.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  CHECK_THAT(ss.str(), Catch::Contains("## Screen: Plackett–Burman (12 runs × 1)") && Catch::Contains("Path of steepest ascent") &&
+                           Catch::Contains("are the screen's significant ones"));
+}
+
+TEST_CASE("calibrate_screen_plan_errors_name_the_key", "[calibration][apps]") {
+  Dir d;
+  auto err = [&](const std::string& extra) {
+    try {
+      trench::apps::load_calibration_plan(d.plan(std::string(kFactors) + extra).string());
+    } catch (const trench::cases::CaseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(err("[calibration.ascent]\nsteps = 4\n"), Catch::Contains("calibration.ascent") && Catch::Contains("[calibration.screen] first"));
+  CHECK_THAT(err("[calibration.screen]\nruns = 16\n"), Catch::Contains("runs") && Catch::Contains("12, 20 or 24"));
+  std::string many = "[calibration.screen]\n";
+  const char* keys[] = {"density", "shear_modulus", "youngs_modulus", "restitution", "static_friction", "rolling_friction", "rolling_damping",
+                        "surface_energy", "steel_restitution", "steel_static_friction"};
+  for (int i = 0; i < 10; ++i)
+    many += "[[calibration.screen.factors]]\nname = \"S" + std::to_string(i) + "\"\nkey = \"" + keys[i] + "\"\nlow = 0.1\nhigh = 0.2\n";
+  CHECK_THAT(err(many), Catch::Contains("2 to 9 candidates"));
+  CHECK_THAT(err("[calibration.screen]\n[[calibration.screen.factors]]\nname = \"A\"\nkey = \"restitution\"\nlow = 0.1\nhigh = 0.2\n"
+                 "[[calibration.screen.factors]]\nname = \"B\"\nkey = \"static_friction\"\nlow = -0.1\nhigh = 0.2\n"),
+             Catch::Contains("static_friction") && Catch::Contains(">= 0"));
 }
