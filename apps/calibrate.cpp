@@ -356,27 +356,62 @@ Verification verification_of(const std::vector<PointResult>& rs, const std::stri
 }
 }  // namespace
 
-RefineStep next_model_target(const std::vector<std::pair<double, double>>& path, double target) {
+std::string layers_fragment(const CalibrationPlan& plan, const ordered_json& solutions) {
+  std::ostringstream f;
+  f << "# The calibrated layers as a trench case fragment ([[soil_bin.layers]], the paper's depths), written by\n"
+    << "# `trench-simulation calibrate --plan " << plan.path << "`: each layer's " << plan.test << " values";
+  if (!plan.layer_parameters.empty()) f << " and the values it was verified with from\n# " << plan.layer_parameters;
+  f << ". Every other parameter is the paper's Table 7. A trench case includes it\n# (`include = \"...\"`).\n";
+  const std::map<std::string, std::pair<double, double>> depth = {{"surface", {0.0, 0.06}}, {"middle", {0.06, 0.15}}, {"deep", {0.15, 0.21}}};
+  for (const auto& s : solutions) {
+    const std::string layer = s["layer"].get<std::string>();
+    f << "\n[[soil_bin.layers]]   # " << plan.response << ": " << fmt(s["verified"].get<double>()) << " verified (target " << fmt(s["target"].get<double>())
+      << ", " << fmt(100 * s["verification_error"].get<double>()) << " %)\n"
+      << "name = \"" << layer << "\"\ntop = " << fmt(depth.at(layer).first) << "\nbottom = " << fmt(depth.at(layer).second) << "\n";
+    for (const auto& [ln, kv] : plan.layer_fixed)
+      if (ln == layer)
+        for (const auto& [key, v] : kv) f << key << " = " << fmt(v) << "\n";
+    for (const auto& [key, v] : s["settings"].items()) f << key << " = " << fmt(v.get<double>()) << "\n";
+  }
+  return f.str();
+}
+
+RefineStep next_model_target(const std::vector<RefinePoint>& path, double target) {
   if (path.empty()) throw std::invalid_argument("next_model_target: no step measured yet");
   RefineStep r;
   const auto& last = path.back();
-  r.model_target = last.first + (target - last.second);   // the bias correction
+  r.model_target = last.model_target + (target - last.mean);   // the bias correction
   r.rule = "bias correction";
   if (path.size() < 2) return r;
-  const double n = static_cast<double>(path.size());
-  double mx = 0, my = 0;
-  for (const auto& [x, y] : path) mx += x / n, my += y / n;
+  // weighted least squares (weights 1 / se^2; equal weights when a standard error is unknown)
+  bool known = true;
+  for (const auto& p : path) known = known && p.se > 0;
+  double sw = 0, mx = 0, my = 0;
+  for (const auto& p : path) {
+    const double w = known ? 1 / (p.se * p.se) : 1.0;
+    sw += w, mx += w * p.model_target, my += w * p.mean;
+  }
+  mx /= sw, my /= sw;
   double sxx = 0, sxy = 0;
-  for (const auto& [x, y] : path) sxx += (x - mx) * (x - mx), sxy += (x - mx) * (y - my);
+  for (const auto& p : path) {
+    const double w = known ? 1 / (p.se * p.se) : 1.0;
+    sxx += w * (p.model_target - mx) * (p.model_target - mx), sxy += w * (p.model_target - mx) * (p.mean - my);
+  }
   if (!(sxx > 0)) return r;
   const double b = sxy / sxx;
   r.slope = b;
+  r.slope_se = known ? std::sqrt(1 / sxx) : 0.0;
   if (!(b >= 0.2 && b <= 5)) {
     r.rule = "bias correction (the line's slope " + fmt(b) + " is outside [0.2, 5])";
     return r;
   }
+  if (r.slope_se > 0.25 * b) {
+    r.rule = "bias correction (the line's slope " + fmt(b) + " +- " + fmt(r.slope_se) + " is not known to 25 %)";
+    return r;
+  }
   r.model_target = mx + (target - my) / b;
-  r.rule = "line through " + std::to_string(path.size()) + " steps (DEM = " + fmt(my) + " + " + fmt(b) + " (fit - " + fmt(mx) + "))";
+  r.rule = "line through " + std::to_string(path.size()) + " steps (DEM = " + fmt(my) + " + " + fmt(b) + " (fit - " + fmt(mx) + "), slope +- " +
+           fmt(r.slope_se) + ")";
   return r;
 }
 
@@ -505,8 +540,10 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       sol[t]["refinement"] = ordered_json::array();
     }
     // (model target, DEM mean) of every step so far, per target; step 0 is the first solution
-    std::vector<std::vector<std::pair<double, double>>> path(T);
-    for (std::size_t t = 0; t < T; ++t) path[t].push_back({plan.targets[t].value, mean[t]});
+    std::vector<std::vector<RefinePoint>> path(T);
+    auto se_of = [](const ordered_json& sd, std::size_t n) { return sd.is_number() && n > 1 ? sd.get<double>() / std::sqrt(static_cast<double>(n)) : 0.0; };
+    for (std::size_t t = 0; t < T; ++t)
+      path[t].push_back({plan.targets[t].value, mean[t], se_of(sol[t]["verified_sd"], sol[t]["verified_runs"].size())});
     for (int step = 1; step <= plan.refine_steps; ++step) {
       std::vector<PointJob> rj;
       std::vector<double> model_target(T);
@@ -539,7 +576,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
         ordered_json nat;
         for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
         const double err = (vf.mean - plan.targets[t].value) / plan.targets[t].value;
-        path[t].push_back({model_target[t], vf.mean});
+        path[t].push_back({model_target[t], vf.mean, vf.runs.size() > 1 ? vf.sd / std::sqrt(static_cast<double>(vf.runs.size())) : 0.0});
         ordered_json st = {{"step", step},
                            {"model_target", model_target[t]},
                            {"rule", rule[t]},
@@ -806,6 +843,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   }
   calibration::write_json_atomic(out_dir, "calibration.json", j);
   write_file_atomic(out_dir / "parameters.toml", params.str());
+  write_file_atomic(out_dir / "layers.toml", layers_fragment(plan, sol));
   write_file_atomic(out_dir / "REPORT.md", md.str());
   return j;
 }

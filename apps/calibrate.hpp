@@ -146,17 +146,27 @@ nlohmann::ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const 
                                              const Evaluator& evaluate, std::ostream& md);
 
 /// The refinement's next model target (what the fit is solved for) from the steps so far, each
-/// (model target, DEM mean) with step 0 = (target, DEM at the first solution). One step: the
-/// bias correction, last model target + (target - last DEM mean). Two or more: the least-squares
-/// line DEM = a + b (model target) through all of them, solved for the target, when its slope b
-/// lies in [0.2, 5] (the DEM's response to the fit's target along the path; a bias correction alone
-/// oscillates when b is far from 1); else the bias correction. `rule` says which.
+/// (model target, DEM mean, its standard error) with step 0 = (target, DEM at the first
+/// solution). One step: the bias correction, last model target + (target - last DEM mean). Two or
+/// more: the weighted least-squares line DEM = a + b (model target) through all of them (weights
+/// 1 / se^2), solved for the target, when its slope b lies in [0.2, 5] and is known to 25 % (the
+/// DEM's response to the fit's target along the path: a bias correction alone oscillates when b is
+/// far from 1, and a slope from steps closer together than the noise would throw the next step
+/// far); else the bias correction. `rule` says which.
+struct RefinePoint {
+  double model_target = 0, mean = 0, se = 0;   // se 0: unknown (equal weights, slope taken as exact)
+};
 struct RefineStep {
   double model_target = 0;
-  double slope = 1;
+  double slope = 1, slope_se = 0;
   std::string rule;
 };
-RefineStep next_model_target(const std::vector<std::pair<double, double>>& path, double target);
+RefineStep next_model_target(const std::vector<RefinePoint>& path, double target);
+
+/// The calibrated layers as a trench case fragment: one [[soil_bin.layers]] per target (name,
+/// the paper's depths, the layer_parameters values, the calibrated settings), written by the
+/// pipeline as DIR/layers.toml.
+std::string layers_fragment(const CalibrationPlan& plan, const nlohmann::ordered_json& solutions);
 
 /// Draws the report's pictures into a folder (apps/calibration_pictures.hpp's
 /// draw_calibration_pictures, or a stand-in in tests).
@@ -164,8 +174,8 @@ using PictureFn = std::function<CalibrationPictures(const std::filesystem::path&
                                                     const calibration::FitResult&)>;
 
 /// The whole pipeline (with the direct route when the plan asks); writes DIR/design.csv,
-/// DIR/direct.csv (direct route), DIR/calibration.json, DIR/parameters.toml and
-/// DIR/REPORT.md (each atomically) and returns calibration.json's content. With `pictures`,
+/// DIR/direct.csv (direct route), DIR/calibration.json, DIR/parameters.toml, DIR/layers.toml
+/// (layers_fragment) and DIR/REPORT.md (each atomically) and returns calibration.json's content. With `pictures`,
 /// the PNGs it draws are listed in calibration.json (`pictures`, or `pictures_skipped` with the
 /// reason) and shown in REPORT.md.
 nlohmann::ordered_json run_calibration(const CalibrationPlan& plan, const std::filesystem::path& out_dir,

@@ -321,6 +321,17 @@ TEST_CASE("calibrate_layer_parameters_are_set_in_each_layers_runs_and_the_refine
   std::stringstream ss;
   ss << f.rdbuf();
   CHECK_THAT(ss.str(), Catch::Contains("fixed.toml") && Catch::Contains("static_friction = 0.2"));
+  // the case fragment: each layer with the paper's depths, its fixed values and its calibrated ones
+  const toml::table frag = toml::parse_file((d.p / "out" / "layers.toml").string());
+  const toml::array* la = frag.at_path("soil_bin.layers").as_array();
+  REQUIRE(la);
+  REQUIRE(la->size() == 2);
+  const toml::table& deep = *la->at(1).as_table();
+  CHECK(deep["name"].value_or(std::string()) == "deep");
+  CHECK(deep["top"].value_or(-1.0) == Approx(0.15));
+  CHECK(deep["bottom"].value_or(-1.0) == Approx(0.21));
+  CHECK(deep["static_friction"].value_or(-1.0) == Approx(0.1));
+  CHECK(deep["surface_energy"].value_or(-1.0) == Approx(j["solutions"][1]["settings"]["surface_energy"].get<double>()));
 
   auto err = [&](const std::string& text) {
     std::ofstream(d.p / "fixed.toml") << text;
@@ -370,17 +381,26 @@ TEST_CASE("calibrate_refinement_fits_a_line_when_the_dem_responds_more_strongly_
 TEST_CASE("calibrate_next_model_target_bias_line_and_fallback", "[calibration][apps]") {
   using trench::apps::next_model_target;
   CHECK_THROWS_AS(next_model_target({}, 10), std::invalid_argument);
-  auto r = next_model_target({{10, 12}}, 10);   // one step: bias correction
+  auto r = next_model_target({{10, 12, 0.5}}, 10);   // one step: bias correction
   CHECK(r.model_target == Approx(8));
   CHECK(r.rule == "bias correction");
-  r = next_model_target({{10, 12}, {8, 9}}, 10);   // slope 1.5 through (10, 12), (8, 9)
+  r = next_model_target({{10, 12, 0.1}, {8, 9, 0.1}}, 10);   // slope 1.5 through (10, 12), (8, 9), known to 0.07
   CHECK(r.slope == Approx(1.5));
+  CHECK(r.slope_se == Approx(std::sqrt(0.02) / 2));
   CHECK(r.model_target == Approx(8 + 1.0 / 1.5));
-  r = next_model_target({{10, 12}, {8, 14}}, 10);   // a negative slope (noise): bias correction from the last step
+  CHECK_THAT(r.rule, Catch::Contains("line through 2 steps"));
+  // the same means with standard errors of 1: the slope is 1.5 +- 0.7, not known to 25 %
+  r = next_model_target({{10, 12, 1.0}, {8, 9, 1.0}}, 10);
+  CHECK(r.model_target == Approx(8 + (10 - 9)));
+  CHECK_THAT(r.rule, Catch::Contains("not known to 25 %"));
+  r = next_model_target({{10, 12, 0.1}, {8, 14, 0.1}}, 10);   // a negative slope: bias correction from the last step
   CHECK(r.model_target == Approx(8 + (10 - 14)));
   CHECK_THAT(r.rule, Catch::Contains("outside [0.2, 5]"));
-  r = next_model_target({{10, 12}, {10, 11}}, 10);   // no spread in the fit's target: bias correction
+  r = next_model_target({{10, 12, 0.1}, {10, 11, 0.1}}, 10);   // no spread in the fit's target: bias correction
   CHECK(r.model_target == Approx(10 + (10 - 11)));
+  // weights: the precise points decide the line, an imprecise outlier hardly moves it
+  r = next_model_target({{10, 12, 0.1}, {8, 9, 0.1}, {9, 20, 10.0}}, 10);
+  CHECK(r.slope == Approx(1.5).epsilon(0.02));
 }
 
 TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {
