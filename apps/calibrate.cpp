@@ -120,6 +120,9 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   const long long rs = r.integer("refine_steps", p.refine_steps);
   if (rs < 0 || rs > 3) r.fail("refine_steps", "an integer in [0, 3] (bias-corrected re-solves after the verification)");
   p.refine_steps = static_cast<int>(rs);
+  const long long cfr = r.integer("confirm_replicates", p.confirm_replicates);
+  if (cfr < 0 || cfr > 50) r.fail("confirm_replicates", "an integer in [0, 50] (0: no confirmation; else fresh runs of the best step)");
+  p.confirm_replicates = static_cast<int>(cfr);
   const long long w = r.integer("workers", p.workers);
   if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
   p.workers = static_cast<int>(w);
@@ -596,9 +599,61 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       }
     }
   }
+
+  // 3c. confirmation: of the first solution and the refinement steps, the one whose verification
+  // came closest to its target is run again with `confirm_replicates` fresh packings (replicate r
+  // of target t: seed base + 5000 + t + 10000 r); that mean is the calibration's verification, so
+  // the reported error is not the selected (optimistic) one.
+  long long confirm_runs = 0;
+  if (plan.confirm_replicates > 0) {
+    std::vector<ordered_json> chosen(T);
+    std::vector<int> chosen_step(T, 0);
+    for (std::size_t t = 0; t < T; ++t) {
+      chosen[t] = sol[t].contains("unrefined") ? sol[t]["unrefined"] : sol[t];
+      if (sol[t].contains("refinement"))
+        for (const auto& st : sol[t]["refinement"])
+          if (std::abs(st["verification_error"].get<double>()) < std::abs(chosen[t]["verification_error"].get<double>())) {
+            chosen[t] = st;
+            chosen_step[t] = st["step"].get<int>();
+          }
+    }
+    const int RC = plan.confirm_replicates;
+    std::vector<PointJob> cj;
+    auto coded_of = [&](const ordered_json& st) {
+      Eigen::VectorXd x(k);
+      for (int q = 0; q < k; ++q) x[q] = st["coded"][static_cast<std::size_t>(q)].get<double>();
+      return x;
+    };
+    for (int r = 0; r < RC; ++r)
+      for (std::size_t t = 0; t < T; ++t) {
+        cj.push_back(job_for("confirm " + plan.targets[t].layer + (RC > 1 ? "." + std::to_string(r + 1) : ""), natural_of(plan, coded_of(chosen[t])),
+                             plan.targets[t].layer, plan.base_seed + 5000 + static_cast<long long>(t) + 10000LL * r));
+        cj.back().may_fail = true;
+      }
+    const std::vector<PointResult> cr = evaluate(cj);
+    confirm_runs = static_cast<long long>(cj.size());
+    for (std::size_t t = 0; t < T; ++t) {
+      std::vector<PointResult> tr;
+      for (int r = 0; r < RC; ++r) tr.push_back(cr[static_cast<std::size_t>(r) * T + t]);
+      const Verification vf = verification_of(tr, "confirmation of " + plan.targets[t].layer);
+      const double err = (vf.mean - plan.targets[t].value) / plan.targets[t].value;
+      const ordered_json c = {{"selected_step", chosen_step[t]},
+                              {"selected_verified", chosen[t]["verified"]},
+                              {"selected_verification_error", chosen[t]["verification_error"]},
+                              {"verified", vf.mean},
+                              {"verified_sd", vf.runs.size() > 1 ? ordered_json(vf.sd) : ordered_json(nullptr)},
+                              {"verification_error", err},
+                              {"verified_runs", vf.runs},
+                              {"runs_not_finished", vf.not_finished}};
+      sol[t]["confirmation"] = c;
+      for (const char* key : {"coded", "settings", "predicted"}) sol[t][key] = chosen[t][key];
+      for (const char* key : {"verified", "verified_sd", "verification_error", "verified_runs", "runs_not_finished"}) sol[t][key] = c[key];
+    }
+  }
   params << "# Per-layer parameters calibrated by `trench-simulation calibrate --plan " << plan.path << "`\n"
          << "# (" << plan.test << ", " << plan.design << ", " << n * R << " DEM runs + " << vjobs.size() << " verification runs"
          << (refine_runs > 0 ? " + " + std::to_string(refine_runs) + " refinement runs" : std::string())
+         << (confirm_runs > 0 ? " + " + std::to_string(confirm_runs) + " confirmation runs" : std::string())
          << "). Values of the calibrated [lab.soil] keys; the others are the base case's.\n";
   worst = 0;
   for (std::size_t t = 0; t < T; ++t) {
@@ -723,7 +778,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   if (plan.direct) {
     j["direct"] = direct;
     j["routes"] = ordered_json::array(
-        {{{"route", "response surface"}, {"dem_runs", n * R + static_cast<long long>(vjobs.size()) + refine_runs}, {"worst_verification_error", worst},
+        {{{"route", "response surface"}, {"dem_runs", n * R + static_cast<long long>(vjobs.size()) + refine_runs + confirm_runs}, {"worst_verification_error", worst},
           {"bar_met", worst <= 0.03}},
          {{"route", "direct (BOBYQA)"}, {"dem_runs", direct_runs}, {"worst_verification_error", direct_worst},
           {"bar_met", direct_worst <= 0.03}}});
@@ -791,6 +846,22 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
         for (const auto& nf : st["runs_not_finished"])
           md << "\nNot finished, left out of refinement step " << st["step"].get<int>() << " of " << x["layer"].get<std::string>() << ": `"
              << nf["run_dir"].get<std::string>() << "`: " << nf["error"].get<std::string>() << "\n";
+    }
+  }
+  if (plan.confirm_replicates > 0) {
+    md << "\nConfirmation: of the first solution and the refinement steps, the one whose verification came closest to its target "
+          "is run again with " << plan.confirm_replicates << " fresh packings (seeds " << plan.base_seed << " + 5000 + t + 10000 r); "
+          "that mean is the calibration's verification (the table above), so the reported error is not the selected one, which is "
+          "optimistic.\n\n| layer | selected step | its verification | confirmation (mean ± sd) | error |\n|---|---|---|---|---|\n";
+    for (const auto& x : sol) {
+      const auto& c = x["confirmation"];
+      md << "| " << x["layer"].get<std::string>() << " | " << c["selected_step"].get<int>() << " | " << fmt(c["selected_verified"]) << " ("
+         << fmt(100 * c["selected_verification_error"].get<double>()) << " %) | " << fmt(c["verified"])
+         << (c["verified_sd"].is_number() ? " ± " + fmt(c["verified_sd"].get<double>()) : std::string()) << " (" << c["verified_runs"].size()
+         << " runs) | " << fmt(100 * c["verification_error"].get<double>()) << " % |\n";
+      for (const auto& nf : c["runs_not_finished"])
+        md << "\nNot finished, left out of the confirmation of " << x["layer"].get<std::string>() << ": `" << nf["run_dir"].get<std::string>()
+           << "`: " << nf["error"].get<std::string>() << "\n";
     }
   }
   not_finished_note(sol, "response surface's");

@@ -19,6 +19,9 @@
 //                                # target on the line DEM = a + b (fit's target) through the steps so far
 //                                # (next_model_target), each nearest the previous solution and verified
 //                                # there; the last step's solution is the calibration (seeds base + 4000 + 10 s + t + 10000 r)
+//   confirm_replicates = 0       # > 0: of the first solution and the refinement steps, the one verified
+//                                # closest to its target is run again with this many fresh packings (seeds
+//                                # base + 5000 + t + 10000 r); that mean is the calibration's verification
 //   verify_replicates = 1        # DEM runs per verification (default: replicates); replicate r of
 //                                # a verification keeps its seed whatever the count, so raising it reuses the cache
 //   workers = 2                  # DEM runs at once (each on one thread)
@@ -71,6 +74,7 @@ struct CalibrationPlan {
   std::string response_at;   // shear: the normal stress (kPa, as `lab shear` keys it) whose peak is the response
   int centre_points = 3, workers = 1, replicates = 1, verify_replicates = 1;
   int refine_steps = 0;      // bias-corrected re-solves after the verification (see run_calibration)
+  int confirm_replicates = 0;   // > 0: the best verified step run again with fresh packings (the calibration's verification)
   long long base_seed = 1;   // the base case's [lab] seed
   std::vector<CalibrationFactor> factors;
   std::vector<CalibrationTarget> targets;

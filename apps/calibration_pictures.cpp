@@ -247,11 +247,15 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
         const double span = 0.45, dx = span / static_cast<double>(steps + 1);
         if (ns > 0) {
           add(track("response surface, first solution", step_colours[0]), x - 0.3, s.at("unrefined"), target);
+          const bool confirmed = s.contains("confirmation");
           for (std::size_t q = 0; q < ns; ++q)
-            add(track("refinement step " + std::to_string(q + 1) + (q + 1 == ns ? " (the calibration)" : ""), step_colours[std::min<std::size_t>(q + 1, 3)]),
+            add(track("refinement step " + std::to_string(q + 1) + (q + 1 == ns && !confirmed ? " (the calibration)" : ""),
+                      step_colours[std::min<std::size_t>(q + 1, 3)]),
                 x - 0.3 + dx * static_cast<double>(q + 1), s["refinement"][q], target);
+          if (confirmed) add(track("confirmation of the best step (the calibration)", kRed), x + 0.15, s["confirmation"], target);
         } else {
-          add(track("response surface (the calibration)", kBlue), x - 0.1, s, target);
+          if (s.contains("confirmation")) add(track("confirmation (the calibration)", kRed), x + 0.15, s["confirmation"], target);
+          else add(track("response surface (the calibration)", kBlue), x - 0.1, s, target);
         }
         p.x_ticks.push_back({x, s.at("layer").get<std::string>()});
       }

@@ -351,6 +351,43 @@ TEST_CASE("calibrate_layer_parameters_are_set_in_each_layers_runs_and_the_refine
   CHECK_THAT(err("x = 1\n"), Catch::Contains("[layers.<name>]"));
 }
 
+TEST_CASE("calibrate_confirmation_reruns_the_best_step_and_reports_its_fresh_mean", "[calibration][apps]") {
+  // The "DEM" reads 0.6 high at the solutions (step 0 misses, step 1 hits) and, in the confirmation
+  // runs, 0.1 higher still: the best step (1) is confirmed, and the calibration's error is the
+  // confirmation's (0.1), not the selected step's (0).
+  Dir d;
+  const CalibrationPlan plan =
+      trench::apps::load_calibration_plan(d.plan(kFactors, "refine_steps = 1\nconfirm_replicates = 2\n").string());
+  REQUIRE(plan.confirm_replicates == 2);
+  std::vector<long long> seeds;
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) {
+      PointResult r = evaluate_one(job, nullptr);
+      if (job.label.rfind("confirm", 0) == 0) {
+        r.response += 0.6 + 0.1;
+        seeds.push_back(toml::parse(job.case_text)["lab"]["seed"].value_or(-1LL));
+      } else if (job.label.rfind("design", 0) != 0) r.response += 0.6;
+      out.push_back(r);
+    }
+    return out;
+  });
+  REQUIRE(seeds.size() == 4);
+  CHECK(seeds.back() == plan.base_seed + 5000 + 1 + 10000);   // target 2, replicate 2
+  for (const auto& s : j["solutions"]) {
+    const double target = s["target"].get<double>();
+    REQUIRE(s.contains("confirmation"));
+    CHECK(s["confirmation"]["selected_step"].get<int>() == 1);
+    CHECK(std::abs(s["confirmation"]["selected_verification_error"].get<double>()) < 1e-6);
+    CHECK(s["verification_error"].get<double>() == Approx(0.1 / target).epsilon(1e-6));
+    CHECK(s["settings"] == s["refinement"][0]["settings"]);
+  }
+  std::ifstream f(d.p / "out" / "REPORT.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  CHECK_THAT(ss.str(), Catch::Contains("Confirmation: of the first solution"));
+}
+
 TEST_CASE("calibrate_refinement_fits_a_line_when_the_dem_responds_more_strongly_than_the_fit", "[calibration][apps]") {
   // Away from the design the "DEM" responds twice as strongly as the fit: g = 32 + 2 (f - 32). The
   // bias correction alone would swing between the two sides (30 -> 28, then 32, then 28 ...); the
@@ -438,6 +475,7 @@ TEST_CASE("calibrate_plan_errors_name_the_key", "[calibration][apps]") {
   CHECK_THAT(err(kFactors, "workers = 0\n"), Catch::Contains("workers"));
   CHECK_THAT(err(kFactors, "verify_replicates = 0\n"), Catch::Contains("verify_replicates") && Catch::Contains("[1, 50]"));
   CHECK_THAT(err(kFactors, "refine_steps = 4\n"), Catch::Contains("refine_steps") && Catch::Contains("[0, 3]"));
+  CHECK_THAT(err(kFactors, "confirm_replicates = -1\n"), Catch::Contains("confirm_replicates") && Catch::Contains("[0, 50]"));
   CHECK_THAT(err(kFactors, "colour = 1\n"), Catch::Contains("colour"));
 }
 
