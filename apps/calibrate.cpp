@@ -253,6 +253,12 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     const long long rp3 = ar.integer("replicates", p.ascent_replicates);
     if (rp3 < 1 || rp3 > 10) ar.fail("replicates", "an integer in [1, 10]");
     p.ascent_replicates = static_cast<int>(rp3);
+    for (const auto& name : ar.strings("factors", {})) {
+      bool known = false;
+      for (const auto& f : p.screen_factors) known = known || f.name == name;
+      if (!known) ar.fail("factors", "names of [[calibration.screen.factors]] (" + name + " is not one)");
+      p.ascent_factors.push_back(name);
+    }
     ar.finish();
   }
   r.finish();

@@ -37,6 +37,7 @@
 //   name = "X1"  key = "restitution"  low = 0.2  high = 0.8
 //   [calibration.ascent]         # optional, after the screen: steepest ascent toward the targets' mean
 //   steps = 6  lead_step = 0.4  replicates = 2   # points s = 0..steps-1 (coded screen units), DEM at each
+//   factors = ["X3", "X5", "X7"] # optional: the screen factors to climb on (default: the significant ones)
 //   [calibration.direct]         # optional: also the direct route, BOBYQA on the DEM response
 //   max_evaluations = 16         # per target (>= 2k + 2); each evaluation = `replicates` DEM runs
 //   replicates = 2               # DEM runs per evaluation (new packings), their mean is the response
@@ -93,6 +94,7 @@ struct CalibrationPlan {
   bool ascent = false;
   int ascent_steps = 6, ascent_replicates = 1;
   double ascent_lead_step = 0.4;   // coded units of the screen, for the lead factor
+  std::vector<std::string> ascent_factors;   // screen factors to climb on (empty: the significant ones)
   // the direct route ([calibration.direct]); direct = false without that table
   bool direct = false;
   int direct_max_evaluations = 16, direct_replicates = 2;

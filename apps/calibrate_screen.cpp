@@ -154,11 +154,16 @@ ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& 
   for (const auto& t : plan.targets) tmean += t.value / static_cast<double>(plan.targets.size());
   Eigen::VectorXd grad = Eigen::VectorXd::Zero(k);
   int lead = -1;
-  for (int j = 0; j < k; ++j)
-    if (sc.factors[static_cast<std::size_t>(j)].significant) {
+  const bool named = !plan.ascent_factors.empty();
+  for (int j = 0; j < k; ++j) {
+    const std::string& name = plan.screen_factors[static_cast<std::size_t>(j)].name;
+    const bool on = named ? std::find(plan.ascent_factors.begin(), plan.ascent_factors.end(), name) != plan.ascent_factors.end()
+                          : sc.factors[static_cast<std::size_t>(j)].significant;
+    if (on && sc.factors[static_cast<std::size_t>(j)].coefficient != 0) {
       grad[j] = sc.factors[static_cast<std::size_t>(j)].coefficient;
       if (lead < 0 || std::abs(grad[j]) > std::abs(grad[lead])) lead = j;
     }
+  }
   if (lead < 0) {
     out["ascent"] = {{"skipped", "no candidate is significant: the screen gives no direction"}};
     md << "\n## Path of steepest ascent\n\nSkipped: no candidate is significant, so the screen gives no direction.\n";
@@ -239,7 +244,12 @@ ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& 
   }
   ordered_json bf = ordered_json::object();
   for (std::size_t t = 0; t < plan.targets.size(); ++t) bf[plan.targets[t].layer] = best_for[t];
+  std::vector<std::string> on_path;
+  for (int j = 0; j < k; ++j)
+    if (grad[j] != 0) on_path.push_back(plan.screen_factors[static_cast<std::size_t>(j)].name);
   out["ascent"] = {{"lead", plan.screen_factors[static_cast<std::size_t>(lead)].name},
+                   {"factors", on_path},
+                   {"factors_from", named ? "the plan" : "the screen's significant ones"},
                    {"direction", up ? "ascent" : "descent"},
                    {"toward", tmean},
                    {"lead_step", plan.ascent_lead_step},
@@ -252,7 +262,8 @@ ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& 
                    {"best_step_in_response_surface_box", {{"coded", in_box}, {"inside", inside && comparable}, {"all_factors_on_the_path", comparable}}},
                    {"runs_not_finished", anf}};
   md << "\n## Path of steepest " << (up ? "ascent" : "descent") << "\n\n"
-     << "From the screen's centre along its first-order model of the significant factors (coefficients = effect / 2), "
+     << "From the screen's centre along its first-order model of " << (named ? "the factors the plan names" : "the significant factors")
+     << " (coefficients = effect / 2), "
      << (up ? "up" : "down") << " toward the targets' mean " << g(tmean) << " (the screen's mean is " << g(sc.mean) << "); the lead factor "
      << plan.screen_factors[static_cast<std::size_t>(lead)].name << " moves " << g(plan.ascent_lead_step) << " coded units a step. Each step is the mean of "
      << RA << " DEM run(s) (seeds " << plan.base_seed << " + 7000 + step + 10000 r); `ascent.csv`.\n\n| step |";

@@ -195,6 +195,24 @@ std::vector<double> TableReader::numbers(const std::string& key, const std::vect
   return out;
 }
 
+std::vector<std::string> TableReader::strings(const std::string& key, const std::vector<std::string>& def) {
+  const toml::node* n = get(key);
+  if (!n) return def;
+  std::vector<std::string> out;
+  if (auto s = n->value<std::string>()) {
+    out.push_back(*s);
+  } else if (const toml::array* a = n->as_array()) {
+    for (const auto& e : *a) {
+      auto s2 = e.value<std::string>();
+      if (!s2) fail(key, "a string or an array of strings");
+      out.push_back(*s2);
+    }
+  } else {
+    fail(key, "a string or an array of strings");
+  }
+  return out;
+}
+
 const toml::table* TableReader::subtable(const std::string& key) {
   const toml::node* n = get(key);
   if (!n) return nullptr;

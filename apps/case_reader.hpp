@@ -45,6 +45,7 @@ class TableReader {
   dem::Vec3 vec3(const std::string& key);
   dem::Vec3 vec3(const std::string& key, const dem::Vec3& def);
   std::vector<double> numbers(const std::string& key, const std::vector<double>& def);
+  std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& def);   // a string or a list
   const toml::table* subtable(const std::string& key);
   const toml::array* array_of_tables(const std::string& key);
   void finish() const;   // throws on keys never asked for

@@ -650,6 +650,33 @@ TEST_CASE("calibrate_screen_finds_the_factors_that_matter_and_the_ascent_climbs_
                            Catch::Contains("are the screen's significant ones"));
 }
 
+TEST_CASE("calibrate_ascent_climbs_on_the_factors_the_plan_names", "[calibration][apps]") {
+  // factors = ["X3", "X7"]: X5 (significant) stays at the screen's centre on the path
+  Dir d;
+  std::string screen = kScreen;
+  screen.replace(screen.find("lead_step = 0.5\n"), 16, "lead_step = 0.5\nfactors = [\"X3\", \"X7\"]\n");
+  const CalibrationPlan plan = trench::apps::load_calibration_plan(d.plan(std::string(kFactors) + screen, "", 40.0).string());
+  REQUIRE(plan.ascent_factors == std::vector<std::string>{"X3", "X7"});
+  const auto j = trench::apps::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
+    std::vector<PointResult> out;
+    for (const auto& job : jobs) {
+      PointResult r = evaluate_one(job, nullptr);
+      const toml::table t = toml::parse(job.case_text);
+      const toml::table& soil = *t["lab"]["soil"].as_table();
+      if (job.label.rfind("screen", 0) == 0 || job.label.rfind("ascent", 0) == 0)
+        r.response = 20 + 30 * soil["rolling_friction"].value_or(0.0) + 8 * soil["steel_static_friction"].value_or(0.0) +
+                     0.4 * soil["surface_energy"].value_or(0.0) + (job.label.rfind("screen", 0) == 0 ? 0.01 * (job.hash[0] % 7) : 0.0);
+      out.push_back(r);
+    }
+    return out;
+  });
+  const auto& as = j["ascent"];
+  CHECK(as["factors"].get<std::vector<std::string>>() == std::vector<std::string>{"X3", "X7"});
+  CHECK(as["factors_from"].get<std::string>() == "the plan");
+  for (const auto& st : as["steps"]) CHECK(st["settings"]["steel_static_friction"].get<double>() == Approx(0.4));
+  CHECK(as["steps"][2]["settings"]["surface_energy"].get<double>() > as["steps"][0]["settings"]["surface_energy"].get<double>());
+}
+
 TEST_CASE("calibrate_screen_plan_errors_name_the_key", "[calibration][apps]") {
   Dir d;
   auto err = [&](const std::string& extra) {
@@ -662,6 +689,11 @@ TEST_CASE("calibrate_screen_plan_errors_name_the_key", "[calibration][apps]") {
   };
   CHECK_THAT(err("[calibration.ascent]\nsteps = 4\n"), Catch::Contains("calibration.ascent") && Catch::Contains("[calibration.screen] first"));
   CHECK_THAT(err("[calibration.screen]\nruns = 16\n"), Catch::Contains("runs") && Catch::Contains("12, 20 or 24"));
+  {
+    std::string screen = kScreen;
+    screen.replace(screen.find("lead_step = 0.5\n"), 16, "lead_step = 0.5\nfactors = [\"X9\"]\n");
+    CHECK_THAT(err(screen), Catch::Contains("factors") && Catch::Contains("X9 is not one"));
+  }
   std::string many = "[calibration.screen]\n";
   const char* keys[] = {"density", "shear_modulus", "youngs_modulus", "restitution", "static_friction", "rolling_friction", "rolling_damping",
                         "surface_energy", "steel_restitution", "steel_static_friction"};
