@@ -283,6 +283,15 @@ ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& 
   if (!clipped.empty()) md << "\nHeld at the key's bound (0): " << clipped.size() << " setting(s) on the path.\n";
   for (const auto& nf : anf)
     md << "\nNot finished, left out of its step's mean: `" << nf["run_dir"].get<std::string>() << "`: " << nf["error"].get<std::string>() << "\n";
+  {
+    // curvature: the centre (step 0) against the mean of the screen's corner rows
+    const double c0 = steps[0]["mean"].get<double>(), d = c0 - sc.mean;
+    out["ascent"]["centre_minus_screen_mean"] = d;
+    if (std::abs(d) > 2 * sc.effect_std_error)
+      md << "\nThe screen's centre (step 0) reads " << g(c0) << " against its rows' mean " << g(sc.mean) << ": " << g(d)
+         << ", more than twice an effect's standard error (" << g(sc.effect_std_error)
+         << "), so the response is curved here and a first-order path does not describe it.\n";
+  }
   md << "\nBest step by mean |error| over the targets: " << best << ". ";
   if (!comparable) md << "Not every response-surface factor is on the path, so its box is not compared with that step.\n";
   else {
