@@ -101,9 +101,7 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   if (!fs::is_regular_file(p.base_case)) r.fail("base_case", "a lab case file (relative to the plan): " + p.base_case + " does not exist");
   p.design = r.string("design", "ccd");
   if (p.design != "ccd" && p.design != "bbd") r.fail("design", "\"ccd\" or \"bbd\"");
-  const long long cp = r.integer("centre_points", p.centre_points);
-  if (cp < 1 || cp > 10) r.fail("centre_points", "an integer in [1, 10] (the pure error needs replicates)");
-  p.centre_points = static_cast<int>(cp);
+  p.centre_points = r.integer_in("centre_points", p.centre_points, 1, 10, "the pure error needs replicates");
   double normal_stress_kPa = 0;
   if (p.test == "shear") {
     normal_stress_kPa = r.positive("normal_stress_kPa", 100.0);
@@ -111,21 +109,11 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     std::snprintf(b, sizeof b, "%g", normal_stress_kPa);
     p.response_at = b;
   }
-  const long long rp = r.integer("replicates", p.replicates);
-  if (rp < 1 || rp > 20) r.fail("replicates", "an integer in [1, 20] (DEM runs per point, each a new packing)");
-  p.replicates = static_cast<int>(rp);
-  const long long vr = r.integer("verify_replicates", p.replicates);
-  if (vr < 1 || vr > 50) r.fail("verify_replicates", "an integer in [1, 50] (DEM runs per verification, each a new packing)");
-  p.verify_replicates = static_cast<int>(vr);
-  const long long rs = r.integer("refine_steps", p.refine_steps);
-  if (rs < 0 || rs > 3) r.fail("refine_steps", "an integer in [0, 3] (bias-corrected re-solves after the verification)");
-  p.refine_steps = static_cast<int>(rs);
-  const long long cfr = r.integer("confirm_replicates", p.confirm_replicates);
-  if (cfr < 0 || cfr > 50) r.fail("confirm_replicates", "an integer in [0, 50] (0: no confirmation; else fresh runs of the best step)");
-  p.confirm_replicates = static_cast<int>(cfr);
-  const long long w = r.integer("workers", p.workers);
-  if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
-  p.workers = static_cast<int>(w);
+  p.replicates = r.integer_in("replicates", p.replicates, 1, 20, "DEM runs per point, each a new packing");
+  p.verify_replicates = r.integer_in("verify_replicates", p.replicates, 1, 50, "DEM runs per verification, each a new packing");
+  p.refine_steps = r.integer_in("refine_steps", p.refine_steps, 0, 3, "bias-corrected re-solves after the verification");
+  p.confirm_replicates = r.integer_in("confirm_replicates", p.confirm_replicates, 0, 50, "0: no confirmation; else fresh runs of the best step");
+  p.workers = r.integer_in("workers", p.workers, 1, 256);
 
   auto read_factors = [&](const toml::array& arr, const std::string& where, std::vector<CalibrationFactor>& out) {
     std::set<std::string> names, keys;
@@ -208,9 +196,7 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     if (me < 2 * kk + 2 || me > 99)
       dr.fail("max_evaluations", "an integer in [2k + 2, 99] = [" + std::to_string(2 * kk + 2) + ", 99] (BOBYQA's start needs 2k + 2)");
     p.direct_max_evaluations = static_cast<int>(me);
-    const long long dr_rep = dr.integer("replicates", p.direct_replicates);
-    if (dr_rep < 1 || dr_rep > 20) dr.fail("replicates", "an integer in [1, 20]");
-    p.direct_replicates = static_cast<int>(dr_rep);
+    p.direct_replicates = dr.integer_in("replicates", p.direct_replicates, 1, 20);
     p.direct_tolerance = dr.positive("tolerance", p.direct_tolerance);
     if (p.direct_tolerance >= 0.5) dr.fail("tolerance", "a relative error in (0, 0.5)");
     dr.finish();
@@ -221,9 +207,7 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     const long long runs = sr.integer("runs", p.screen_runs);
     if (runs != 12 && runs != 20 && runs != 24) sr.fail("runs", "12, 20 or 24 (a Plackett-Burman design)");
     p.screen_runs = static_cast<int>(runs);
-    const long long rp2 = sr.integer("replicates", p.screen_replicates);
-    if (rp2 < 1 || rp2 > 10) sr.fail("replicates", "an integer in [1, 10] (DEM runs per row, new packings)");
-    p.screen_replicates = static_cast<int>(rp2);
+    p.screen_replicates = sr.integer_in("replicates", p.screen_replicates, 1, 10, "DEM runs per row, new packings");
     p.screen_alpha = sr.positive("alpha", p.screen_alpha);
     if (p.screen_alpha >= 0.5) sr.fail("alpha", "a significance level in (0, 0.5)");
     const toml::array* sf = sr.array_of_tables("factors");
@@ -245,14 +229,10 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     cases::TableReader ar(*at, path, "calibration.ascent");
     if (!p.screen) ar.fail("steps", "a [calibration.screen] first (the path starts from its first-order model)");
     p.ascent = true;
-    const long long n = ar.integer("steps", p.ascent_steps);
-    if (n < 2 || n > 12) ar.fail("steps", "an integer in [2, 12] (points on the path, the screen centre first)");
-    p.ascent_steps = static_cast<int>(n);
+    p.ascent_steps = ar.integer_in("steps", p.ascent_steps, 2, 12, "points on the path, the screen centre first");
     p.ascent_lead_step = ar.positive("lead_step", p.ascent_lead_step);
     if (p.ascent_lead_step > 2) ar.fail("lead_step", "a coded step in (0, 2] for the lead factor");
-    const long long rp3 = ar.integer("replicates", p.ascent_replicates);
-    if (rp3 < 1 || rp3 > 10) ar.fail("replicates", "an integer in [1, 10]");
-    p.ascent_replicates = static_cast<int>(rp3);
+    p.ascent_replicates = ar.integer_in("replicates", p.ascent_replicates, 1, 10);
     for (const auto& name : ar.strings("factors", {})) {
       bool known = false;
       for (const auto& f : p.screen_factors) known = known || f.name == name;

@@ -177,6 +177,13 @@ dem::Vec3 TableReader::vec3(const std::string& key, const dem::Vec3& def) {
   return has(key) ? vec3(key) : (used_.insert(key), def);
 }
 
+int TableReader::integer_in(const std::string& key, long long def, long long lo, long long hi, const std::string& what) {
+  const long long v = integer(key, def);
+  if (v < lo || v > hi)
+    fail(key, "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]" + (what.empty() ? std::string() : " (" + what + ")"));
+  return static_cast<int>(v);
+}
+
 std::vector<double> TableReader::numbers(const std::string& key, const std::vector<double>& def) {
   const toml::node* n = get(key);
   if (!n) return def;

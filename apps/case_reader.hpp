@@ -39,6 +39,8 @@ class TableReader {
   double positive(const std::string& key, double def);
   double non_negative(const std::string& key, double def);
   long long integer(const std::string& key, long long def);
+  // an integer in [lo, hi]; else fails with "an integer in [lo, hi] (what)" (no parentheses when what is empty)
+  int integer_in(const std::string& key, long long def, long long lo, long long hi, const std::string& what = "");
   bool boolean(const std::string& key, bool def);
   std::string string(const std::string& key);
   std::string string(const std::string& key, const std::string& def);

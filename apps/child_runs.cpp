@@ -29,6 +29,8 @@ std::vector<ChildOutcome> run_children(const fs::path& exe, const std::vector<Ch
   const auto t0 = clock::now();
   std::map<pid_t, std::pair<std::size_t, clock::time_point>> running;
   std::size_t next = 0, done = 0;
+  double cost_total = 0, cost_done = 0;
+  for (const auto& j : jobs) cost_total += std::max(j.cost, 1e-9);
   const int w = std::max(1, workers);
   while (next < order.size() || !running.empty()) {
     while (next < order.size() && static_cast<int>(running.size()) < w) {
@@ -61,10 +63,13 @@ std::vector<ChildOutcome> run_children(const fs::path& exe, const std::vector<Ch
     ChildOutcome& o = out[i];
     o.wall_seconds = std::chrono::duration<double>(clock::now() - start).count();
     o.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(jobs[i].dir / "out" / "summary.json");
+    // percent and ETA by the jobs' estimated costs (a trench run counts many lab tests)
     const double el = std::chrono::duration<double>(clock::now() - t0).count();
-    const double eta = el / static_cast<double>(done) * static_cast<double>(jobs.size() - done);
-    char p[160];
-    std::snprintf(p, sizeof p, "[%zu/%zu] (%.0f s)  elapsed %.0f s  ETA %.0f s", done, jobs.size(), o.wall_seconds, el, eta);
+    cost_done += std::max(jobs[i].cost, 1e-9);
+    const double frac = cost_total > 0 ? std::min(1.0, cost_done / cost_total) : 1.0;
+    const double eta = frac > 0 ? el / frac * (1 - frac) : 0.0;
+    char p[200];
+    std::snprintf(p, sizeof p, "[%zu/%zu, %.0f %%] (%.0f s)  elapsed %.0f s  ETA %.0f s", done, jobs.size(), 100 * frac, o.wall_seconds, el, eta);
     if (on_done) on_done(i, o, p);
   }
   return out;

@@ -141,15 +141,9 @@ ValidationPlan load_validation_plan(const std::string& path) {
   for (double s : p.normal_stress_kPa) listed = listed || std::abs(s - p.verify_stress_kPa) < 1e-9;
   if (!listed) r.fail("verify_stress_kPa", "one of normal_stress_kPa");
   if (r.has("shear_speed")) p.shear_speed = r.positive("shear_speed");
-  const long long lr = r.integer("lab_replicates", p.lab_replicates);
-  if (lr < 1 || lr > 20) r.fail("lab_replicates", "an integer in [1, 20] (runs per lab test, new packings)");
-  p.lab_replicates = static_cast<int>(lr);
-  const long long vr = r.integer("verify_replicates", p.lab_replicates);
-  if (vr < 1 || vr > 50) r.fail("verify_replicates", "an integer in [1, 50] (runs per lab verification, new packings)");
-  p.verify_replicates = static_cast<int>(vr);
-  const long long w = r.integer("workers", p.workers);
-  if (w < 1 || w > 256) r.fail("workers", "an integer in [1, 256]");
-  p.workers = static_cast<int>(w);
+  p.lab_replicates = r.integer_in("lab_replicates", p.lab_replicates, 1, 20, "runs per lab test, new packings");
+  p.verify_replicates = r.integer_in("verify_replicates", p.lab_replicates, 1, 50, "runs per lab verification, new packings");
+  p.workers = r.integer_in("workers", p.workers, 1, 256);
   p.field_bound = r.positive("field_bound", p.field_bound);
   p.lab_bound = r.positive("lab_bound", p.lab_bound);
   if (p.field_bound >= 1) r.fail("field_bound", "a relative error in (0, 1), e.g. 0.10");

@@ -79,6 +79,25 @@ vtkPlotLine* add_line(vtkChartXY* chart, vtkTable* table, Rgb c, float width,
   return line;
 }
 
+// An offscreen white context view holding one titled XY chart, fonts scaled to the height.
+struct ChartView {
+  vtkNew<vtkContextView> view;
+  vtkNew<vtkChartXY> chart;
+  int font;
+  ChartView(int width, int height, const std::string& title) : font(std::max(10, height / 45)) {
+    view->GetRenderWindow()->SetOffScreenRendering(1);
+    view->GetRenderWindow()->SetMultiSamples(0);
+    view->GetRenderWindow()->SetSize(width, height);
+    view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
+    view->GetScene()->AddItem(chart);
+    chart->SetTitle(title);
+    chart->GetTitleProperties()->SetFontSize(font + 4);
+    detail::apply_font(chart->GetTitleProperties(), true);
+    detail::apply_font(chart->GetLegend()->GetLabelProperties());
+    chart->GetLegend()->GetLabelProperties()->SetFontSize(font);
+  }
+};
+
 }  // namespace
 
 void render_plot(const PlotSpec& spec) {
@@ -107,21 +126,11 @@ void render_plot(const PlotSpec& spec) {
   const auto [y0, y1] = spec.y_range ? *spec.y_range : ry.padded(0.08);
   if (!(x1 > x0) || !(y1 > y0)) throw std::invalid_argument("viz::render_plot: empty axis range");
 
-  vtkNew<vtkContextView> view;
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetMultiSamples(0);
-  view->GetRenderWindow()->SetSize(spec.width, spec.height);
-  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
-
-  vtkNew<vtkChartXY> chart;
-  view->GetScene()->AddItem(chart);
-  const int font = std::max(10, spec.height / 45);
-  chart->SetTitle(spec.title);
-  chart->GetTitleProperties()->SetFontSize(font + 4);
-  detail::apply_font(chart->GetTitleProperties(), true);
-  detail::apply_font(chart->GetLegend()->GetLabelProperties());
+  ChartView cv(spec.width, spec.height, spec.title);
+  vtkContextView* view = cv.view;
+  vtkChartXY* chart = cv.chart;
+  const int font = cv.font;
   chart->SetShowLegend(true);
-  chart->GetLegend()->GetLabelProperties()->SetFontSize(font);
   chart->SetAutoAxes(false);
   {
     // Put the legend in the corner where it hides the fewest data: sample every series densely
@@ -289,19 +298,10 @@ void render_bar_chart(const BarSpec& spec) {
   if (!spec.y_range && ry.lo >= 0) y0 = 0;
   if (!(y1 > y0)) throw std::invalid_argument("viz::render_bar_chart: empty axis range");
 
-  vtkNew<vtkContextView> view;
-  view->GetRenderWindow()->SetOffScreenRendering(1);
-  view->GetRenderWindow()->SetMultiSamples(0);
-  view->GetRenderWindow()->SetSize(spec.width, spec.height);
-  view->GetRenderer()->SetBackground(1.0, 1.0, 1.0);
-  vtkNew<vtkChartXY> chart;
-  view->GetScene()->AddItem(chart);
-  const int font = std::max(10, spec.height / 45);
-  chart->SetTitle(spec.title);
-  chart->GetTitleProperties()->SetFontSize(font + 4);
-  detail::apply_font(chart->GetTitleProperties(), true);
-  detail::apply_font(chart->GetLegend()->GetLabelProperties());
-  chart->GetLegend()->GetLabelProperties()->SetFontSize(font);
+  ChartView cv(spec.width, spec.height, spec.title);
+  vtkContextView* view = cv.view;
+  vtkChartXY* chart = cv.chart;
+  const int font = cv.font;
   chart->SetShowLegend(spec.series.size() > 1 || !spec.markers.empty());
   chart->SetAutoAxes(false);
   chart->SetBarWidthFraction(0.8f);

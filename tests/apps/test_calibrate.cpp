@@ -15,12 +15,15 @@
 
 #include "apps/calibrate.hpp"
 #include "apps/case_reader.hpp"
+#include "tests/apps/calibration_test_plans.hpp"
 #include "calibration/designs.hpp"
 
 namespace fs = std::filesystem;
 using trench::apps::CalibrationPlan;
 using trench::apps::PointJob;
 using trench::apps::PointResult;
+using calibration_test_plans::kFactors;
+using calibration_test_plans::kScreen;
 
 namespace {
 
@@ -42,23 +45,7 @@ struct Dir {
   }
 };
 
-const char* kFactors = R"(
-[[calibration.factors]]
-name = "X3"
-key = "rolling_friction"
-low = 0.1
-high = 0.3
-[[calibration.factors]]
-name = "X5"
-key = "steel_static_friction"
-low = 0.3
-high = 0.5
-[[calibration.factors]]
-name = "X7"
-key = "surface_energy"
-low = 5
-high = 15
-)";
+
 
 // The closed-form "DEM": a quadratic in the natural settings.
 double response(double rf, double mu, double g) { return 20 + 30 * rf + 8 * mu + 0.4 * g + 40 * rf * rf - 0.01 * g * g + 2 * rf * g; }
@@ -561,36 +548,6 @@ TEST_CASE("calibrate_report_lists_the_pictures_or_says_why_they_were_not_drawn",
   CHECK_THAT(s2.str(), Catch::Contains("Not drawn: no X display (test)"));
 }
 
-namespace {
-const char* kScreen = R"(
-[calibration.screen]
-runs = 12
-replicates = 1
-[[calibration.screen.factors]]
-name = "X1"
-key = "restitution"
-low = 0.2
-high = 0.8
-[[calibration.screen.factors]]
-name = "X3"
-key = "rolling_friction"
-low = 0.1
-high = 0.3
-[[calibration.screen.factors]]
-name = "X5"
-key = "steel_static_friction"
-low = 0.3
-high = 0.5
-[[calibration.screen.factors]]
-name = "X7"
-key = "surface_energy"
-low = 5
-high = 15
-[calibration.ascent]
-steps = 5
-lead_step = 0.5
-)";
-}  // namespace
 
 TEST_CASE("calibrate_screen_finds_the_factors_that_matter_and_the_ascent_climbs_toward_the_targets", "[calibration][apps]") {
   // In the screen and on the path the "DEM" is first-order and does not read the restitution:

@@ -12,6 +12,7 @@
 
 #include "apps/calibrate.hpp"
 #include "apps/calibration_pictures.hpp"
+#include "tests/apps/calibration_test_plans.hpp"
 #include "viz_offscreen/png_stats.hpp"
 
 namespace fs = std::filesystem;
@@ -21,52 +22,11 @@ TEST_CASE("calibration_pictures_draw_effects_contours_and_verification", "[viz][
   fs::remove_all(d);
   fs::create_directories(d);
   fs::copy_file(fs::path(TRENCH_SOURCE_DIR) / "cases/lab/aor_tiny.toml", d / "base.toml");
-  std::ofstream(d / "plan.toml") << R"([calibration]
-test = "aor"
-base_case = "base.toml"
-design = "bbd"
-centre_points = 3
-refine_steps = 1
-[[calibration.factors]]
-name = "X3"
-key = "rolling_friction"
-low = 0.1
-high = 0.3
-[[calibration.factors]]
-name = "X5"
-key = "steel_static_friction"
-low = 0.3
-high = 0.5
-[[calibration.factors]]
-name = "X7"
-key = "surface_energy"
-low = 5
-high = 15
-[calibration.screen]
-[[calibration.screen.factors]]
-name = "X1"
-key = "restitution"
-low = 0.2
-high = 0.8
-[[calibration.screen.factors]]
-name = "X3"
-key = "rolling_friction"
-low = 0.1
-high = 0.3
-[[calibration.screen.factors]]
-name = "X7"
-key = "surface_energy"
-low = 5
-high = 15
-[calibration.ascent]
-steps = 3
-[[calibration.targets]]
-layer = "surface"
-value = 30.0
-[[calibration.targets]]
-layer = "deep"
-value = 34.0
-)";
+  std::ofstream(d / "plan.toml") << "[calibration]\ntest = \"aor\"\nbase_case = \"base.toml\"\ndesign = \"bbd\"\ncentre_points = 3\n"
+                                  << "refine_steps = 1\n" << calibration_test_plans::kFactors << calibration_test_plans::kScreen
+                                  << "factors = [\"X3\", \"X7\"]\n"   // the ascent's factors, whatever the screen finds
+                                  << "[[calibration.targets]]\nlayer = \"surface\"\nvalue = 30.0\n"
+                                  << "[[calibration.targets]]\nlayer = \"deep\"\nvalue = 34.0\n";
   const auto plan = trench::apps::load_calibration_plan((d / "plan.toml").string());
   // X3 strongest, then X7; X5 weak
   auto f = [](const toml::table& soil) {
