@@ -29,9 +29,20 @@ struct Run {
   std::vector<std::string> args_head;   // {"lab", "aor"} or {"run"}
   bool pictures = false;
   double cost = 1;
-  fs::path dir;
-  json summary;
+  fs::path dir = {};
+  json summary = {};
+  bool may_fail = false;   // a lab replicate: if it does not finish it is left out of its mean and named
+  std::string error = {};  // then: why (the error line of its log)
 };
+
+// The error line of a run's log ("did not finish" without one).
+std::string error_of(const fs::path& log) {
+  std::string e = "did not finish";
+  std::ifstream f(log);
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("error: ", 0) == 0) e = line.substr(7);
+  return e;
+}
 
 std::string slug(const std::string& s) {
   std::string o;
@@ -89,8 +100,10 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
                       static_cast<double>(plan.normal_stress_kPa.size())});
     }
   }
-  for (auto& r : runs)
+  for (auto& r : runs) {
     if (r.args_head[0] == "run") r.cost = trench_cost(r.text);
+    else r.may_fail = true;
+  }
 
   std::vector<ChildJob> jobs;
   std::vector<std::size_t> job_run;
@@ -99,6 +112,13 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
     Run& r = runs[i];
     const std::string key = r.text + (r.pictures ? "\npictures" : "") + "\n" TRENCH_VERSION;
     r.dir = out / "runs" / (r.name + "-" + dem::fnv1a_hex(key).substr(0, 12));
+    if (r.may_fail && fs::exists(r.dir / "not_finished.txt")) {   // a lab run that did not finish before: not re-run
+      std::ifstream f(r.dir / "not_finished.txt");
+      std::getline(f, r.error);
+      ++cached;
+      std::fprintf(stderr, "validate: %s: did not finish before (%s), left out\n", r.label.c_str(), r.error.c_str());
+      continue;
+    }
     if (fs::exists(r.dir / "out" / "summary.json")) {
       r.summary = read_json(r.dir / "out" / "summary.json");
       ++cached;
@@ -123,6 +143,13 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   std::vector<std::string> failed;
   run_children(self_exe(), jobs, w, [&](std::size_t k, const ChildOutcome& o, const std::string& progress) {
     Run& r = runs[job_run[k]];
+    if (!o.ok && r.may_fail) {
+      r.error = error_of(r.dir / "log.txt");
+      write_file_atomic(r.dir / "not_finished.txt", r.error + "\n");
+      std::fprintf(stderr, "validate: %s did not finish, left out of its mean: %s (%s) %s\n", r.label.c_str(), r.error.c_str(),
+                   (r.dir / "log.txt").c_str(), progress.c_str());
+      return;
+    }
     if (!o.ok) {
       failed.push_back(r.label + " (see " + (r.dir / "log.txt").string() + ")");
       std::fprintf(stderr, "validate: %s FAILED (%s) %s\n", r.label.c_str(), (r.dir / "log.txt").c_str(), progress.c_str());
@@ -145,9 +172,19 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   for (std::size_t k = 0; k < plan.variants.size(); ++k) in.variants.push_back(runs[1 + k].summary);
   for (std::size_t L = 0; L < layers.size(); ++L) {
     std::vector<json> a, b, c;
-    for (std::size_t i : aor_runs[L]) a.push_back(runs[i].summary);
-    for (std::size_t i : shear_runs[L]) b.push_back(runs[i].summary);
-    for (std::size_t i : verify_runs[L]) c.push_back(runs[i].summary);
+    auto gather = [&](const std::vector<std::size_t>& idx, std::vector<json>& dst, const std::string& what) {
+      for (std::size_t i : idx) {
+        if (!runs[i].error.empty()) {
+          in.lab_not_finished.push_back({{"run", runs[i].label}, {"dir", fs::relative(runs[i].dir, out).string()}, {"error", runs[i].error}});
+          continue;
+        }
+        dst.push_back(runs[i].summary);
+      }
+      if (dst.empty()) throw std::runtime_error("validate: no run of the " + what + " of layer " + layers[L].name + " finished");
+    };
+    gather(aor_runs[L], a, "angle of repose");
+    gather(shear_runs[L], b, "Mohr-Coulomb shear tests");
+    gather(verify_runs[L], c, "shear verification");
     in.aor.push_back(mean_lab_summary(a, "aor", plan.verify_stress_kPa));
     in.shear.push_back(mean_lab_summary(b, "shear", plan.verify_stress_kPa));
     in.shear_verify.push_back(mean_lab_summary(c, "shear", plan.verify_stress_kPa));
@@ -158,6 +195,7 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   in.dem_runs = static_cast<int>(runs.size());
   double dem_wall = 0;
   for (const auto& r : runs) {
+    if (!r.summary.is_object()) continue;   // a lab run that did not finish
     const json& ws = r.summary.value("wall_seconds", json());
     if (ws.is_number()) dem_wall += ws.get<double>();
   }
@@ -167,7 +205,8 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   v["dem_wall_seconds_summed"] = dem_wall;
   v["runs_cached"] = cached;
   nlohmann::ordered_json rl = nlohmann::ordered_json::array();
-  for (const auto& r : runs) rl.push_back({{"label", r.label}, {"dir", fs::relative(r.dir, out).string()}});
+  for (const auto& r : runs)
+    rl.push_back({{"label", r.label}, {"dir", fs::relative(r.dir, out).string()}, {"finished", r.error.empty()}});
   v["runs"] = rl;
 
   // figures of the field trench run

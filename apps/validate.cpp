@@ -447,6 +447,7 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   }
   v["lab"] = lab;
   v["lab_within_bound"] = lab_ok;
+  v["lab_runs_not_finished"] = in.lab_not_finished;
   v["lab_conditions"] = {{"verify_replicates", plan.verify_replicates},
                          {"verify_stress_kPa", plan.verify_stress_kPa},
                          {"verification_shear_speed", in.shear_verify.empty() ? "as the Mohr-Coulomb runs" : "the lab case's own"},
@@ -632,6 +633,10 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
       << pct(dnum(q["error"])) << " | " << (q["paper_error"].is_number() ? fmt("%.2f %%", 100 * q["paper_error"].get<double>()) : "not printed")
       << " | " << (q["within_bound"].get<bool>() ? "yes" : "**no**") << " |\n";
 
+  if (v.contains("lab_runs_not_finished"))
+    for (const auto& nf : v["lab_runs_not_finished"])
+      m << "\nNot finished, left out of its mean: " << nf["run"].get<std::string>() << " (`" << nf["dir"].get<std::string>() << "`): "
+        << nf["error"].get<std::string>() << "\n";
   m << "\n## Mohr–Coulomb lines from this engine's shear tests\n\n| layer | shear strength (kPa) at normal stress (kPa) | cohesion c (kPa) | friction angle φ (°) | R² |\n| --- | --- | --- | --- | --- |\n";
   for (const auto& q : v["mohr_coulomb"]) {
     std::string st;

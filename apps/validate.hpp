@@ -98,6 +98,7 @@ struct ValidationInputs {
   std::vector<nlohmann::json> variants;        // in plan order
   std::vector<nlohmann::json> aor, shear;      // per layer (shear: the Mohr-Coulomb runs)
   std::vector<nlohmann::json> shear_verify;    // per layer: the verification runs (empty: shear's)
+  nlohmann::json lab_not_finished = nlohmann::json::array();   // lab runs left out: {run, dir, error}
   std::vector<LayerSlice> layers;
   double tool_depth_m = 0.18, tool_width_m = 0.245;
   int dem_runs = 0;

@@ -259,6 +259,12 @@ TEST_CASE("validate_comparison_and_checks_against_the_bounds", "[validate]") {
   CHECK(report.find("**missed**") != std::string::npos);
   // the main run is bonded (no bonds key in the synthetic summary: not counted) - with bonds and no
   // station valid, the report says that no bonded run opened a trench
+  // a lab run that did not finish is named in the report and in validation.json
+  ValidationInputs nf = synthetic(1526.94, 249.6, 52.8, 1.0, 1.0);
+  nf.lab_not_finished.push_back({{"run", "shear verification, deep, run 31"}, {"dir", "runs/shear-verify-deep-r31-x"}, {"error", "lab: fill did not settle"}});
+  const auto vnf = assemble_validation(p, nf);
+  CHECK(vnf["lab_runs_not_finished"].size() == 1);
+  CHECK(validation_report(vnf, {}).find("Not finished, left out of its mean: shear verification, deep, run 31 (`runs/shear-verify-deep-r31-x`): lab: fill did not settle") != std::string::npos);
   ValidationInputs nb = synthetic(1526.94 * 1.4, std::nan(""), std::nan(""), 1.0, 1.0);
   nb.trench["valid_stations"] = 0;
   nb.trench["bonds"] = {{"formed", 1000}};
@@ -270,7 +276,7 @@ TEST_CASE("validate_comparison_and_checks_against_the_bounds", "[validate]") {
 TEST_CASE("validate_lab_replicates_are_new_packings_and_their_mean_is_compared", "[validate]") {
   const ValidationPlan p = load_validation_plan((kSrc / "cases/validation/field.toml").string());
   CHECK(p.lab_replicates == 3);
-  CHECK(p.verify_replicates == 16);
+  CHECK(p.verify_replicates == 32);
   const std::string trench = trench_run_text(p, nullptr);
   const long long s0 = toml::parse(lab_run_text(p, "aor", trench, 0, 0)).at_path("lab.seed").value_or(-1LL);
   CHECK(toml::parse(lab_run_text(p, "aor", trench, 0, 2)).at_path("lab.seed").value_or(-1LL) == s0 + 5000 + 20000);
