@@ -318,14 +318,15 @@ std::string settings_case_text(const CalibrationPlan& plan, const std::vector<st
   return os.str();
 }
 
-namespace {
-// The mean of a verification's finished runs; the runs that did not finish are named.
-struct Verification {
-  std::vector<double> runs;
-  std::vector<std::string> run_dirs;
-  double mean = 0, sd = 0;
-  ordered_json not_finished = ordered_json::array();
-};
+PointJob make_point_job(const CalibrationPlan& plan, const std::string& label,
+                        const std::vector<std::pair<std::string, double>>& settings, const std::string& layer, long long seed) {
+  PointJob j;
+  j.label = label;
+  j.case_text = settings_case_text(plan, settings, layer, seed);
+  j.hash = dem::fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
+  return j;
+}
+
 Verification verification_of(const std::vector<PointResult>& rs, const std::string& what) {
   Verification v;
   for (const auto& q : rs) {
@@ -343,7 +344,6 @@ Verification verification_of(const std::vector<PointResult>& rs, const std::stri
   v.sd = std::sqrt(v.sd);
   return v;
 }
-}  // namespace
 
 std::string layers_fragment(const CalibrationPlan& plan, const ordered_json& solutions) {
   std::ostringstream f;
@@ -413,11 +413,9 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   for (const auto& f : plan.factors) names.push_back(f.name);
 
   auto job_for = [&](const std::string& label, const std::vector<double>& v, const std::string& layer, long long seed) {
-    PointJob j;
-    j.label = label;
-    j.case_text = point_case_text(plan, v, layer, seed);
-    j.hash = dem::fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
-    return j;
+    std::vector<std::pair<std::string, double>> kv;
+    for (std::size_t q = 0; q < plan.factors.size(); ++q) kv.emplace_back(plan.factors[q].key, v.at(q));
+    return make_point_job(plan, label, kv, layer, seed);
   };
 
   // 0. the screen and the ascent (optional), reported before the response surface

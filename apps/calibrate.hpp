@@ -143,6 +143,22 @@ std::string point_case_text(const CalibrationPlan& plan, const std::vector<doubl
 std::string settings_case_text(const CalibrationPlan& plan, const std::vector<std::pair<std::string, double>>& settings,
                                const std::string& layer = "", long long seed = -1);
 
+/// The job for one point: its case text (settings_case_text) and the cache key, the hash of the
+/// test, the text and the version.
+PointJob make_point_job(const CalibrationPlan& plan, const std::string& label,
+                        const std::vector<std::pair<std::string, double>>& settings, const std::string& layer = "",
+                        long long seed = -1);
+
+/// The mean (and sd) of a point's finished runs; the runs that did not finish are listed
+/// ({run_dir, error}). Throws std::runtime_error naming `what` when none finished.
+struct Verification {
+  std::vector<double> runs;
+  std::vector<std::string> run_dirs;
+  double mean = 0, sd = 0;
+  nlohmann::ordered_json not_finished = nlohmann::ordered_json::array();
+};
+Verification verification_of(const std::vector<PointResult>& rs, const std::string& what);
+
 /// The screen and the ascent of the plan ([calibration.screen], [calibration.ascent]): runs them
 /// through `evaluate` (seeds base + 6000 + row + 10000 r and base + 7000 + step + 10000 r; a run
 /// that does not finish is left out of its row's mean), writes DIR/screen.csv and DIR/ascent.csv,

@@ -13,7 +13,6 @@
 #include "apps/run_output.hpp"
 #include "calibration/designs.hpp"
 #include "calibration/screening.hpp"
-#include "dem/hash.hpp"
 
 namespace trench::apps {
 
@@ -28,30 +27,13 @@ std::string g(double v) {
 }
 double natural(const CalibrationFactor& f, double coded) { return f.centre() + coded * f.half_range(); }
 
-// The mean of the finished runs of one point; throws when none finished.
-double mean_of(const std::vector<PointResult>& rs, const std::string& what, std::vector<double>& runs, ordered_json& not_finished) {
-  for (const auto& q : rs) {
-    if (q.failed) {
-      not_finished.push_back({{"run_dir", q.run_dir}, {"error", q.error}});
-      continue;
-    }
-    runs.push_back(q.response);
-  }
-  if (runs.empty()) throw std::runtime_error("calibrate: no run of " + what + " finished (see " + rs.front().run_dir + "/log.txt)");
-  double m = 0;
-  for (double x : runs) m += x / static_cast<double>(runs.size());
-  return m;
-}
 }  // namespace
 
 ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate, std::ostream& md) {
   ordered_json out = {{"screen", nullptr}, {"ascent", nullptr}};
   if (!plan.screen) return out;
   auto job_for = [&](const std::string& label, const std::vector<std::pair<std::string, double>>& kv, long long seed) {
-    PointJob j;
-    j.label = label;
-    j.case_text = settings_case_text(plan, kv, "", seed);
-    j.hash = dem::fnv1a_hex(plan.test + "\n" + j.case_text + "\n" + TRENCH_VERSION);
+    PointJob j = make_point_job(plan, label, kv, "", seed);
     j.may_fail = true;
     return j;
   };
@@ -81,8 +63,10 @@ ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& 
   for (int i = 0; i < N; ++i) {
     std::vector<PointResult> rs;
     for (int r = 0; r < R; ++r) rs.push_back(res[static_cast<std::size_t>(r * N + i)]);
-    std::vector<double> runs;
-    y[i] = mean_of(rs, "screen row " + std::to_string(i + 1), runs, not_finished);
+    const Verification vf = verification_of(rs, "screen row " + std::to_string(i + 1));
+    for (const auto& nf : vf.not_finished) not_finished.push_back(nf);
+    const std::vector<double>& runs = vf.runs;
+    y[i] = vf.mean;
     csv << i + 1;
     for (int j = 0; j < C; ++j) csv << "," << g(pb(i, j));
     csv << "," << g(y[i]) << "," << runs.size() << "\n";
@@ -207,8 +191,10 @@ ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const fs::path& 
   for (int s = 0; s < S; ++s) {
     std::vector<PointResult> rs;
     for (int r = 0; r < RA; ++r) rs.push_back(ar[static_cast<std::size_t>(r * S + s)]);
-    std::vector<double> runs;
-    const double m = mean_of(rs, "ascent step " + std::to_string(s), runs, anf);
+    const Verification vf = verification_of(rs, "ascent step " + std::to_string(s));
+    for (const auto& nf : vf.not_finished) anf.push_back(nf);
+    const std::vector<double>& runs = vf.runs;
+    const double m = vf.mean;
     ordered_json set, errs;
     for (const auto& [key, v] : settings[static_cast<std::size_t>(s)]) set[key] = v;
     double mean_abs = 0;

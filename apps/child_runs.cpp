@@ -1,5 +1,7 @@
 #include "apps/child_runs.hpp"
 
+#include <fstream>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +18,14 @@ extern char** environ;
 namespace trench::apps {
 
 namespace fs = std::filesystem;
+
+std::string log_error_line(const fs::path& log) {
+  std::string e = "did not finish";
+  std::ifstream f(log);
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("error: ", 0) == 0) e = line.substr(7);
+  return e;
+}
 
 fs::path self_exe() { return fs::read_symlink("/proc/self/exe"); }
 

@@ -23,6 +23,9 @@ struct ChildOutcome {
 
 // Called in the parent as each run ends (ok or not) with its index and a progress suffix
 // ("[3/8] ... elapsed 120 s  ETA 200 s"); may print.
+/// The last "error: " line of a run's log, without the prefix ("did not finish" when there is none).
+std::string log_error_line(const std::filesystem::path& log);
+
 using ChildDone = std::function<void(std::size_t, const ChildOutcome&, const std::string& progress)>;
 
 // Runs the jobs with `exe` (normally /proc/self/exe), `workers` at once; never throws for a

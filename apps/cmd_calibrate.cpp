@@ -83,10 +83,7 @@ void throw_if_failed(const std::vector<std::string>& failed) {
 bool mark_not_finished(const PointJob& job, PointResult& res, const fs::path& dir) {
   if (!job.may_fail) return false;
   res.failed = true;
-  res.error = "did not finish";
-  std::ifstream log(dir / "log.txt");
-  for (std::string line; std::getline(log, line);)
-    if (line.rfind("error: ", 0) == 0) res.error = line.substr(7);
+  res.error = log_error_line(dir / "log.txt");
   std::fprintf(stderr, "calibrate: %s did not finish, left out of its mean: %s (%s)\n", job.label.c_str(), res.error.c_str(),
                (dir / "log.txt").c_str());
   return true;

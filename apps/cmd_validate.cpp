@@ -35,14 +35,6 @@ struct Run {
   std::string error = {};  // then: why (the error line of its log)
 };
 
-// The error line of a run's log ("did not finish" without one).
-std::string error_of(const fs::path& log) {
-  std::string e = "did not finish";
-  std::ifstream f(log);
-  for (std::string line; std::getline(f, line);)
-    if (line.rfind("error: ", 0) == 0) e = line.substr(7);
-  return e;
-}
 
 std::string slug(const std::string& s) {
   std::string o;
@@ -144,7 +136,7 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   run_children(self_exe(), jobs, w, [&](std::size_t k, const ChildOutcome& o, const std::string& progress) {
     Run& r = runs[job_run[k]];
     if (!o.ok && r.may_fail) {
-      r.error = error_of(r.dir / "log.txt");
+      r.error = log_error_line(r.dir / "log.txt");
       write_file_atomic(r.dir / "not_finished.txt", r.error + "\n");
       std::fprintf(stderr, "validate: %s did not finish, left out of its mean: %s (%s) %s\n", r.label.c_str(), r.error.c_str(),
                    (r.dir / "log.txt").c_str(), progress.c_str());

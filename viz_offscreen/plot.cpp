@@ -96,6 +96,29 @@ struct ChartView {
     detail::apply_font(chart->GetLegend()->GetLabelProperties());
     chart->GetLegend()->GetLabelProperties()->SetFontSize(font);
   }
+  // Fixed axis ranges with titled, DejaVu-labelled axes; named ticks in place of numbers on x.
+  void fixed_axes(const std::string& xlabel, const std::string& ylabel, double x0, double x1, double y0, double y1,
+                  const std::vector<std::pair<double, std::string>>& x_ticks) {
+    auto* bottom = chart->GetAxis(vtkAxis::BOTTOM);
+    auto* left = chart->GetAxis(vtkAxis::LEFT);
+    bottom->SetTitle(xlabel);
+    left->SetTitle(ylabel);
+    for (auto* axis : {bottom, left}) {
+      axis->SetBehavior(vtkAxis::FIXED);
+      axis->GetTitleProperties()->SetFontSize(font + 1);
+      axis->GetLabelProperties()->SetFontSize(font);
+      detail::apply_font(axis->GetTitleProperties(), true);
+      detail::apply_font(axis->GetLabelProperties());
+    }
+    bottom->SetRange(x0, x1);
+    left->SetRange(y0, y1);
+    if (!x_ticks.empty()) {
+      vtkNew<vtkDoubleArray> pos;
+      vtkNew<vtkStringArray> names;
+      for (const auto& [x, name] : x_ticks) pos->InsertNextValue(x), names->InsertNextValue(name);
+      bottom->SetCustomTickPositions(pos, names);
+    }
+  }
 };
 
 }  // namespace
@@ -214,25 +237,9 @@ void render_plot(const PlotSpec& spec) {
     add_line(chart, t, c, 1.5f, m.label, !m.label.empty(), vtkPen::DASH_LINE);
   }
 
+  cv.fixed_axes(spec.xlabel, spec.ylabel, x0, x1, y0, y1, spec.x_ticks);
   auto* bottom = chart->GetAxis(vtkAxis::BOTTOM);
   auto* left = chart->GetAxis(vtkAxis::LEFT);
-  bottom->SetTitle(spec.xlabel);
-  left->SetTitle(spec.ylabel);
-  for (auto* axis : {bottom, left}) {
-    axis->SetBehavior(vtkAxis::FIXED);
-    axis->GetTitleProperties()->SetFontSize(font + 1);
-    axis->GetLabelProperties()->SetFontSize(font);
-    detail::apply_font(axis->GetTitleProperties(), true);
-    detail::apply_font(axis->GetLabelProperties());
-  }
-  bottom->SetRange(x0, x1);
-  left->SetRange(y0, y1);
-  if (!spec.x_ticks.empty()) {
-    vtkNew<vtkDoubleArray> pos;
-    vtkNew<vtkStringArray> names;
-    for (const auto& [x, name] : spec.x_ticks) pos->InsertNextValue(x), names->InsertNextValue(name);
-    bottom->SetCustomTickPositions(pos, names);
-  }
 
   // First render lays out the axes; their scene positions then place the marker labels.
   view->GetRenderWindow()->Render();
@@ -301,7 +308,6 @@ void render_bar_chart(const BarSpec& spec) {
   ChartView cv(spec.width, spec.height, spec.title);
   vtkContextView* view = cv.view;
   vtkChartXY* chart = cv.chart;
-  const int font = cv.font;
   chart->SetShowLegend(spec.series.size() > 1 || !spec.markers.empty());
   chart->SetAutoAxes(false);
   chart->SetBarWidthFraction(0.8f);
@@ -321,23 +327,10 @@ void render_bar_chart(const BarSpec& spec) {
     const Rgb c = m.colour ? *m.colour : kMarkers[k % std::size(kMarkers)];
     add_line(chart, make_table({{"x", {x0, x1}}, {"y", {m.value, m.value}}}), c, 1.5f, m.label, !m.label.empty(), vtkPen::DASH_LINE);
   }
+  std::vector<std::pair<double, std::string>> ticks;
+  for (std::size_t i = 0; i < n; ++i) ticks.push_back({xs[i], spec.categories[i]});
+  cv.fixed_axes("", spec.ylabel, x0, x1, y0, y1, ticks);
   auto* bottom = chart->GetAxis(vtkAxis::BOTTOM);
-  auto* left = chart->GetAxis(vtkAxis::LEFT);
-  left->SetTitle(spec.ylabel);
-  bottom->SetTitle("");
-  for (auto* axis : {bottom, left}) {
-    axis->SetBehavior(vtkAxis::FIXED);
-    axis->GetTitleProperties()->SetFontSize(font + 1);
-    axis->GetLabelProperties()->SetFontSize(font);
-    detail::apply_font(axis->GetTitleProperties(), true);
-    detail::apply_font(axis->GetLabelProperties());
-  }
-  bottom->SetRange(x0, x1);
-  left->SetRange(y0, y1);
-  vtkNew<vtkDoubleArray> pos;
-  vtkNew<vtkStringArray> names;
-  for (std::size_t i = 0; i < n; ++i) pos->InsertNextValue(xs[i]), names->InsertNextValue(spec.categories[i]);
-  bottom->SetCustomTickPositions(pos, names);
   bottom->GetGridPen()->SetLineType(vtkPen::NO_PEN);
   view->GetRenderWindow()->Render();
   detail::write_window_png(view->GetRenderWindow(), spec.path);
