@@ -460,7 +460,7 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   // the lab soil (the trench's own)
   {
     const double d = in.tool_depth_m;
-    double wsum = 0, c = 0, phi = 0, rho = 0, mu = 0;
+    double wsum = 0, c = 0, phi = 0, rho = 0, mu = 0, tau_target = 0;
     const json bl = t.value("soil_bin", json::object()).value("layers", json::array());
     bool ok = true;
     for (std::size_t k = 0; k < in.layers.size(); ++k) {
@@ -478,6 +478,7 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
       phi += w * pk;
       rho += w * rk;
       mu += w * mk;
+      tau_target += w * (k < plan.shear_targets.size() ? plan.shear_targets[k] : std::nan(""));
     }
     ojson em;
     if (ok && wsum > 0) {
@@ -514,6 +515,31 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
                       {"N_ca", r.N_ca},       {"total_N", r.total_N}, {"draft_N", r.draft_N},
                       {"vertical_N", r.vertical_N},
                       {"error_vs_field", (r.draft_N - plan.field_draft_N) / plan.field_draft_N}};
+        }
+        // which split of the targets' own strength at the verify stress into cohesion and friction
+        // the field draft asks for (the lab targets fix one point of the envelope, not its slope)
+        tau_target /= wsum;
+        if (std::isfinite(tau_target) && tau_target > 0 && plan.field_draft_N > 0) {
+          ojson env = {{"sigma_ref_kPa", plan.verify_stress_kPa},
+                       {"tau_ref_kPa", tau_target},
+                       {"tau_ref_from", "the lab targets at the verify stress, weighted by layer thickness within the tool's depth"},
+                       {"target_draft_N", plan.field_draft_N}};
+          for (const bool three_d : {false, true}) {
+            const auto e = validation::envelope_for_draft(ei, plan.verify_stress_kPa * 1e3, tau_target * 1e3, plan.field_draft_N, three_d);
+            ojson r = {{"found", e.found},
+                       {"draft_at_zero_friction_N", e.draft_at_zero_friction_N},
+                       {"draft_at_zero_cohesion_N", e.draft_at_zero_cohesion_N}};
+            if (e.found) {
+              r["friction_angle_deg"] = e.friction_deg;
+              r["cohesion_kPa"] = e.cohesion_Pa / 1e3;
+              r["beta_deg"] = e.result.beta_deg;
+              r["draft_N"] = e.result.draft_N;
+            } else {
+              r["why"] = e.why;
+            }
+            env[three_d ? "3d" : "2d"] = r;
+          }
+          em["envelope_for_field_draft"] = env;
         }
       } catch (const std::exception& e) {
         em["error"] = e.what();
@@ -670,6 +696,25 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
           << (std::string(k) == "3d" ? ", where the side crescents vanish: cos ρ = cot α / (cot α + cot β) = 1" : "")
           << "): the mechanism degenerates there, so this value is the force of a vertical failure plane, not an interior "
              "minimum; read it with care.\n\n";
+    if (em.contains("envelope_for_field_draft")) {
+      const auto& e = em["envelope_for_field_draft"];
+      m << "**Which envelope the field draft asks for.** The lab targets fix the shear strength at one normal stress ("
+        << fmt("%.1f kPa", dnum(e["tau_ref_kPa"])) << " at " << fmt("%.0f kPa", dnum(e["sigma_ref_kPa"]))
+        << ", the targets weighted as above), not how it splits into cohesion and friction: every line τ = c + σ tan φ "
+           "through that point has c = τ_ref − σ_ref tan φ. Along those lines the equation's draft falls as φ rises (the tool "
+           "works the soil at a few kPa of overburden, where c dominates); the field draft picks one:\n\n"
+           "| model | φ | c | draft along the lines (φ = 0 … c = 0) |\n| --- | --- | --- | --- |\n";
+      for (const char* k : {"2d", "3d"}) {
+        if (!e.contains(k)) continue;
+        const auto& r = e[k];
+        const bool found = r["found"].get<bool>();
+        m << "| " << em[k]["model"].get<std::string>() << " | " << (found ? fmt("%.1f°", dnum(r["friction_angle_deg"])) : std::string("none"))
+          << " | " << (found ? fmt("%.1f kPa", dnum(r["cohesion_kPa"])) : std::string("none")) << " | "
+          << fmt("%.0f", dnum(r["draft_at_zero_friction_N"])) << " … " << fmt("%.0f N", dnum(r["draft_at_zero_cohesion_N"])) << " |\n";
+      }
+      m << "| this engine's shear tests | " << fmt("%.1f°", dnum(i["friction_angle_deg"])) << " | " << fmt("%.1f kPa", dnum(i["cohesion_kPa"]))
+        << " | |\n\nThis is a reading of the field number, not a calibration: nothing in the model is set from it.\n\n";
+    }
     m << validation::earthmoving_formula_markdown() << "\n";
   } else {
     m << "Not computed: " << em.value("error", std::string("?")) << "\n\n";
@@ -735,6 +780,16 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
         << (std::abs(a - d0) <= 0.25 * d0 ? "the DEM draft is consistent (within 25 %) with the strength of its own soil in the shear box"
                                           : "the DEM draft and the strength of its own soil in the shear box disagree by more than 25 %")
         << "; " << (std::abs(a - field) <= 0.1 * field ? "and that strength predicts the field draft within 10 %" : "that strength predicts the field draft " + pct((a - field) / field)) << ".\n";
+    }
+    if (em.contains("envelope_for_field_draft") && em["envelope_for_field_draft"].contains("2d") &&
+        em["envelope_for_field_draft"]["2d"]["found"].get<bool>() && em.contains("inputs")) {
+      const auto& e = em["envelope_for_field_draft"];
+      m << "- Through the same shear strength at " << fmt("%.0f kPa", dnum(e["sigma_ref_kPa"])) << " the field draft needs (2D equation) φ = "
+        << fmt("%.1f°", dnum(e["2d"]["friction_angle_deg"])) << " and c = " << fmt("%.1f kPa", dnum(e["2d"]["cohesion_kPa"]))
+        << "; this engine's soil has φ = " << fmt("%.1f°", dnum(em["inputs"]["friction_angle_deg"])) << " and c = "
+        << fmt("%.1f kPa", dnum(em["inputs"]["cohesion_kPa"]))
+        << ". The lab targets fix one point of the envelope; its slope is not measured in the paper, and the DEM draft follows "
+           "the cohesion. A target at a second normal stress (or the field soil's c and φ) is the data that would decide it.\n";
     }
     int lab_miss = 0;
     for (const auto& q : v["lab"]) lab_miss += q["within_bound"].get<bool>() ? 0 : 1;

@@ -1,11 +1,13 @@
 #include "validation/earthmoving.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace trench::validation {
 
@@ -197,6 +199,69 @@ EarthmovingResult mckyes_ali_3d(const EarthmovingInput& in) { return minimise(in
 EarthmovingResult mckyes_2d_at(const EarthmovingInput& in, double beta_deg) { return at(in, beta_deg, false); }
 EarthmovingResult mckyes_ali_3d_at(const EarthmovingInput& in, double beta_deg) {
   return at(in, beta_deg, true);
+}
+
+EnvelopeForDraft envelope_for_draft(const EarthmovingInput& base, double sigma_ref_Pa, double tau_ref_Pa,
+                                    double target_draft_N, bool three_d) {
+  for (const auto& [name, v] : {std::pair<const char*, double>{"sigma_ref_Pa", sigma_ref_Pa},
+                                {"tau_ref_Pa", tau_ref_Pa},
+                                {"target_draft_N", target_draft_N}}) {
+    if (!(std::isfinite(v) && v > 0.0))
+      throw std::invalid_argument(std::string("envelope_for_draft: ") + name + ": expected a finite value > 0, got " + num(v));
+  }
+  const double phi_max_deg = std::atan(tau_ref_Pa / sigma_ref_Pa) / kDeg;
+  auto on_line = [&](double phi_deg) {
+    EarthmovingInput in = base;
+    in.friction_deg = phi_deg;
+    in.cohesion_Pa = std::max(0.0, tau_ref_Pa - sigma_ref_Pa * std::tan(phi_deg * kDeg));
+    return in;
+  };
+  auto draft = [&](double phi_deg) {
+    const EarthmovingInput in = on_line(phi_deg);
+    return (three_d ? mckyes_ali_3d(in) : mckyes_2d(in)).draft_N;
+  };
+  validate(on_line(0.0));
+  validate(on_line(phi_max_deg));
+  EnvelopeForDraft out;
+  out.draft_at_zero_friction_N = draft(0.0);
+  out.draft_at_zero_cohesion_N = draft(phi_max_deg);
+  constexpr int kEnvelopeScan = 200;
+  double lo = 0.0, f_lo = out.draft_at_zero_friction_N - target_draft_N;
+  bool bracketed = f_lo == 0.0;
+  double hi = 0.0;
+  for (int i = 1; i <= kEnvelopeScan && !bracketed; ++i) {
+    const double p = phi_max_deg * i / kEnvelopeScan;
+    const double f = draft(p) - target_draft_N;
+    if ((f_lo > 0.0) != (f > 0.0) || f == 0.0) {
+      hi = p;
+      bracketed = true;
+    } else {
+      lo = p;
+      f_lo = f;
+    }
+  }
+  if (!bracketed) {
+    out.why = "the target draft " + num(target_draft_N) + " N lies outside the drafts of the envelopes through (" +
+              num(sigma_ref_Pa) + " Pa, " + num(tau_ref_Pa) + " Pa): " + num(out.draft_at_zero_friction_N) +
+              " N at phi = 0 to " + num(out.draft_at_zero_cohesion_N) + " N at c = 0";
+    return out;
+  }
+  if (hi > lo) {
+    while (hi - lo > 1e-9) {
+      const double mid = 0.5 * (lo + hi);
+      if ((draft(mid) - target_draft_N > 0.0) == (f_lo > 0.0))
+        lo = mid;
+      else
+        hi = mid;
+    }
+  }
+  const double phi = hi > lo ? 0.5 * (lo + hi) : lo;
+  const EarthmovingInput in = on_line(phi);
+  out.found = true;
+  out.friction_deg = phi;
+  out.cohesion_Pa = in.cohesion_Pa;
+  out.result = three_d ? mckyes_ali_3d(in) : mckyes_2d(in);
+  return out;
 }
 
 std::string earthmoving_formula_markdown() {

@@ -102,6 +102,30 @@ EarthmovingResult mckyes_ali_3d_at(const EarthmovingInput& in, double beta_deg);
 // Largest admissible beta (degrees, exclusive when below 90): min(90, 180 - alpha - delta - phi).
 double max_failure_angle_deg(const EarthmovingInput& in);
 
+// The Mohr-Coulomb envelope through one measured point that makes the equation give a target draft.
+// A shear test at one normal stress (the paper's 100 kPa) fixes one point (sigma_ref, tau_ref) of
+// the envelope tau = c + sigma tan(phi); every line through it has c = tau_ref - sigma_ref tan(phi).
+// Along that family (phi from 0 to atan(tau_ref / sigma_ref), where c reaches 0) the draft falls as
+// phi rises (the cohesion term dominates near the surface), so the target draft picks one (c, phi):
+// the split of the measured strength between cohesion and friction that the target requires.
+// The other fields of `base` (geometry, unit weight, tool friction, adhesion, surcharge) are kept;
+// its cohesion and friction are ignored. The scan (200 points) brackets the first crossing and a
+// bisection refines phi to 1e-9 degrees. found = false, with `why`, when the target lies outside
+// the family's range (both ends are reported in draft_at_zero_friction_N / draft_at_zero_cohesion_N).
+// Throws std::invalid_argument naming the argument for a non-finite or non-positive sigma_ref,
+// tau_ref or target, or a base that `validate` refuses.
+struct EnvelopeForDraft {
+  bool found = false;
+  double friction_deg = 0.0;   // phi on the envelope through (sigma_ref, tau_ref)
+  double cohesion_Pa = 0.0;    // c = tau_ref - sigma_ref tan(phi)
+  double draft_at_zero_friction_N = 0.0;  // the family's ends: phi = 0 (c = tau_ref) ...
+  double draft_at_zero_cohesion_N = 0.0;  // ... and c = 0 (phi = atan(tau_ref / sigma_ref))
+  EarthmovingResult result;    // the equation at the found envelope
+  std::string why;             // when not found
+};
+EnvelopeForDraft envelope_for_draft(const EarthmovingInput& base, double sigma_ref_Pa, double tau_ref_Pa,
+                                    double target_draft_N, bool three_d);
+
 // The equations above in Markdown (with the sign convention and references), for a report.
 std::string earthmoving_formula_markdown();
 

@@ -60,7 +60,7 @@ std::string plan_text(const std::string& validation_extra = "", const std::strin
 }  // namespace
 
 TEST_CASE("validate_committed_plans_load_with_their_variants", "[validate]") {
-  for (const auto& [name, variants] : {std::pair<const char*, std::size_t>{"field.toml", 4}, {"quick.toml", 3}}) {
+  for (const auto& [name, variants] : {std::pair<const char*, std::size_t>{"field.toml", 5}, {"quick.toml", 3}}) {
     const ValidationPlan p = load_validation_plan((kSrc / "cases/validation" / name).string());
     CHECK(p.variants.size() == variants);
     CHECK(p.aor_targets.size() == 3);
@@ -244,6 +244,18 @@ TEST_CASE("validate_comparison_and_checks_against_the_bounds", "[validate]") {
   CHECK(v["earthmoving"]["inputs"]["cohesion_kPa"].get<double>() == Approx(15.0));
   CHECK(v["earthmoving"]["inputs"]["unit_weight_N_m3"].get<double>() == Approx(1500 * 9.81));
   CHECK(v["earthmoving"]["3d"]["draft_N"].get<double>() > v["earthmoving"]["2d"]["draft_N"].get<double>());
+  // the envelope through the targets' own strength at 100 kPa that gives the field draft: on the
+  // line through the weighted target, and the 2D equation at it gives the field draft
+  {
+    const auto& e = v["earthmoving"]["envelope_for_field_draft"];
+    const double tau = (63.33 * 0.06 + 65.91 * 0.09 + 73.05 * 0.03) / 0.18;
+    CHECK(e["tau_ref_kPa"].get<double>() == Approx(tau));
+    REQUIRE(e["2d"]["found"].get<bool>());
+    const double phi = e["2d"]["friction_angle_deg"].get<double>(), c = e["2d"]["cohesion_kPa"].get<double>();
+    CHECK(c == Approx(tau - 100.0 * std::tan(phi * M_PI / 180)));
+    CHECK(e["2d"]["draft_N"].get<double>() == Approx(1526.94).epsilon(1e-6));
+    CHECK(validation_report(v, {}).find("Which envelope the field draft asks for") != std::string::npos);
+  }
   // draft 12 % low, no trench found, one lab test 4 % off: three failures, each named
   v = assemble_validation(p, synthetic(1526.94 * 0.88, std::nan(""), 52.8, 1.0, 1.04));
   const auto f = validation_failures(v);

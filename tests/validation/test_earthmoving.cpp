@@ -388,3 +388,41 @@ TEST_CASE("earthmoving: a very narrow inclined tool can take the crescent-free v
   CHECK(s.beta_deg < 80.0);
   CHECK(s.crescent_angle_deg > 30.0);
 }
+
+TEST_CASE("earthmoving: the envelope through one shear point that gives a target draft", "[earthmoving]") {
+  EarthmovingInput base = sample();
+  const double sigma = 100e3, tau = 66e3;
+  SECTION("the found envelope passes through the point and reproduces the target draft") {
+    // a target between the family's ends: the draft of a known envelope on the line
+    EarthmovingInput known = base;
+    known.friction_deg = 20.0;
+    known.cohesion_Pa = tau - sigma * std::tan(20.0 * kDeg);
+    const double target = mckyes_2d(known).draft_N;
+    const EnvelopeForDraft e = envelope_for_draft(base, sigma, tau, target, false);
+    REQUIRE(e.found);
+    CHECK(e.friction_deg == Approx(20.0).epsilon(1e-6));
+    CHECK(e.cohesion_Pa == Approx(tau - sigma * std::tan(e.friction_deg * kDeg)).epsilon(1e-12));
+    CHECK(e.result.draft_N == Approx(target).epsilon(1e-8));
+    // the draft falls along the family: phi = 0 (all cohesion) above, c = 0 (all friction) below
+    CHECK(e.draft_at_zero_friction_N > target);
+    CHECK(e.draft_at_zero_cohesion_N < target);
+    // the 3D equation needs a weaker envelope (more friction, less cohesion) for the same draft
+    const EnvelopeForDraft e3 = envelope_for_draft(base, sigma, tau, target, true);
+    REQUIRE(e3.found);
+    CHECK(e3.friction_deg > e.friction_deg);
+    CHECK(e3.result.draft_N == Approx(target).epsilon(1e-8));
+  }
+  SECTION("a target outside the family is reported, not invented") {
+    const EnvelopeForDraft hi = envelope_for_draft(base, sigma, tau, 1e7, false);
+    CHECK_FALSE(hi.found);
+    CHECK(hi.why.find("outside") != std::string::npos);
+    const EnvelopeForDraft lo = envelope_for_draft(base, sigma, tau, 1.0, false);
+    CHECK_FALSE(lo.found);
+    CHECK(lo.draft_at_zero_cohesion_N > 1.0);
+  }
+  SECTION("bad arguments name themselves") {
+    CHECK_THROWS_WITH(envelope_for_draft(base, 0.0, tau, 1000.0, false), Catch::Contains("sigma_ref_Pa"));
+    CHECK_THROWS_WITH(envelope_for_draft(base, sigma, std::nan(""), 1000.0, false), Catch::Contains("tau_ref_Pa"));
+    CHECK_THROWS_WITH(envelope_for_draft(base, sigma, tau, -1.0, false), Catch::Contains("target_draft_N"));
+  }
+}
