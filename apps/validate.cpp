@@ -293,6 +293,9 @@ std::string lab_run_text(const ValidationPlan& plan, const std::string& test, co
     for (const auto& [k, v] : src) {
       const std::string ks(k.str());
       if (ks == "name" || ks == "top" || ks == "bottom" || ks == "material" || ks == "moisture" || ks == "based_on") continue;
+      // the angle-of-repose test forms no bonds (lab/aor.cpp): its case, and so its cache key,
+      // leaves the bond parameters out, so a recalibration of the bonds does not re-run it
+      if (test == "aor" && ks.rfind("bond", 0) == 0) continue;
       soil.insert_or_assign(k, v);
     }
   }

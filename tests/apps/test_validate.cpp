@@ -108,9 +108,13 @@ TEST_CASE("validate_lab_text_carries_the_trench_layer_and_scales_the_geometry", 
   const toml::table frag = toml::parse_file((kSrc / "cases/calibration/layers_25mm.toml").string());
   const toml::table& deep = *frag.at_path("soil_bin.layers").as_array()->at(2).as_table();
   CHECK(aor.at_path("lab.soil.surface_energy").value_or(0.0) == Approx(deep.at_path("surface_energy").value_or(-1.0)));
-  CHECK(aor.at_path("lab.soil.bond_normal_strength").value_or(0.0) == Approx(deep.at_path("bond_normal_strength").value_or(-1.0)));
+  // the AoR test forms no bonds: its case (its cache key) carries no bond parameter
+  for (const char* k : {"bond_normal_stiffness", "bond_shear_stiffness", "bond_normal_strength", "bond_shear_strength"})
+    CHECK(!aor.at_path(std::string("lab.soil.") + k));
   CHECK(!aor.at_path("lab.soil.top"));
   const toml::table sh = toml::parse(lab_run_text(p, "shear", trench, 0));
+  const toml::table& surface = *frag.at_path("soil_bin.layers").as_array()->at(0).as_table();
+  CHECK(sh.at_path("lab.soil.bond_normal_strength").value_or(0.0) == Approx(surface.at_path("bond_normal_strength").value_or(-1.0)));
   CHECK(sh.at_path("lab.shear.box_diameter").value_or(0.0) == Approx(0.36));
   CHECK(sh.at_path("lab.shear.bonds").value_or(false));
   CHECK(sh.at_path("lab.shear.normal_stress_kPa").as_array()->size() == 3);
