@@ -9,7 +9,9 @@
 
 #include "apps/calibrate.hpp"
 #include "apps/case_reader.hpp"
+#include "apps/calibrate_cache.hpp"
 #include "apps/child_runs.hpp"
+#include "apps/run_output.hpp"
 #include "apps/xvfb_reexec.hpp"
 #include "viz_offscreen/display.hpp"
 #include "apps/cmd_lab.hpp"
@@ -26,67 +28,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The response in a lab summary: `angle_deg`, or `shear_strength_kPa` at one normal stress.
-double read_response(const fs::path& summary, const CalibrationPlan& plan) {
-  std::ifstream f(summary);
-  const nlohmann::json j = nlohmann::json::parse(f);
-  const std::string& key = plan.response;
-  if (!j.contains(key)) throw std::runtime_error(summary.string() + ": no '" + key + "'");
-  const nlohmann::json& v = plan.response_at.empty() ? j[key] : j[key].value(plan.response_at, nlohmann::json());
-  if (!v.is_number())
-    throw std::runtime_error(summary.string() + ": no number '" + key + (plan.response_at.empty() ? "" : "' at '" + plan.response_at) + "'");
-  return v.get<double>();
-}
-
-// Fills the run folder of every job and the response of those already in the cache; returns the
-// indices of the jobs still to run.
-std::vector<std::size_t> resolve_cached(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
-                                        const fs::path& out_dir, std::vector<PointResult>& res) {
-  std::vector<std::size_t> todo;
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const fs::path dir = out_dir / "runs" / jobs[i].hash;
-    res[i].run_dir = fs::relative(dir, out_dir).string();
-    if (fs::exists(dir / "out" / "summary.json")) {
-      res[i].response = read_response(dir / "out" / "summary.json", plan);
-      res[i].cached = true;
-      std::fprintf(stderr, "calibrate: %s: %s = %.6g (cached, %s)\n", jobs[i].label.c_str(), plan.response.c_str(),
-                   res[i].response, res[i].run_dir.c_str());
-    } else {
-      todo.push_back(i);
-    }
-  }
-  return todo;
-}
-
-// Makes the job's run folder afresh (no output of an earlier, unfinished run) with its case.toml;
-// returns the folder.
-fs::path prepare_run_dir(const PointJob& job, const fs::path& out_dir) {
-  const fs::path dir = out_dir / "runs" / job.hash;
-  fs::create_directories(dir);
-  fs::remove_all(dir / "out");
-  fs::remove_all(dir / "out.partial");
-  std::ofstream f(dir / "case.toml");
-  f << job.case_text;
-  if (!f) throw std::runtime_error((dir / "case.toml").string() + ": cannot write");
-  return dir;
-}
-
 // Throws one error listing the failed runs (the finished ones stay cached).
 void throw_if_failed(const std::vector<std::string>& failed) {
   if (failed.empty()) return;
   std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
   for (const auto& f : failed) m += "\n  " + f;
   throw std::runtime_error(m + "\n(the runs that finished are cached: rerun the same command to go on)");
-}
-
-// A run that may fail (a verification replicate) and did: marked, with the error line of its log.
-bool mark_not_finished(const PointJob& job, PointResult& res, const fs::path& dir) {
-  if (!job.may_fail) return false;
-  res.failed = true;
-  res.error = log_error_line(dir / "log.txt");
-  std::fprintf(stderr, "calibrate: %s did not finish, left out of its mean: %s (%s)\n", job.label.c_str(), res.error.c_str(),
-               (dir / "log.txt").c_str());
-  return true;
 }
 
 // Runs the jobs as child processes of this executable, at most `workers` at once.

@@ -9,6 +9,7 @@ trench_add_test(apps_tests SOURCES ${APPS_TEST_SOURCES} LIBS trench_apps_core)
 
 # The calibration pipeline (issue #5 §3) with a closed-form response in place of the DEM.
 trench_add_test(calibrate_tests SOURCES test_calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate_screen.cpp
+                ${PROJECT_SOURCE_DIR}/apps/calibrate_cache.cpp ${PROJECT_SOURCE_DIR}/apps/child_runs.cpp
                 ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp LIBS trench_lab trench_apps_core trench_calibration LABELS calibration)
 
 # `calibrate` under mpirun gives what it gives on one machine: a tiny real calibration (9 + 1

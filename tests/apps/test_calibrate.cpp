@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "apps/calibrate.hpp"
+#include "apps/calibrate_cache.hpp"
 #include "apps/case_reader.hpp"
 #include "tests/apps/calibration_test_plans.hpp"
 #include "calibration/designs.hpp"
@@ -660,4 +661,49 @@ TEST_CASE("calibrate_screen_plan_errors_name_the_key", "[calibration][apps]") {
   CHECK_THAT(err("[calibration.screen]\n[[calibration.screen.factors]]\nname = \"A\"\nkey = \"restitution\"\nlow = 0.1\nhigh = 0.2\n"
                  "[[calibration.screen.factors]]\nname = \"B\"\nkey = \"static_friction\"\nlow = -0.1\nhigh = 0.2\n"),
              Catch::Contains("static_friction") && Catch::Contains(">= 0"));
+}
+
+TEST_CASE("calibrate_cache_keeps_a_verification_replicate_that_did_not_finish", "[calibrate]") {
+  Dir d;
+  const fs::path out = d.p / "out";
+  CalibrationPlan plan;
+  plan.response = "angle_deg";
+  const std::vector<PointJob> jobs = {{"design 1", "a = 1\n", "h_design", false},
+                                      {"verify surface.2", "a = 2\n", "h_verify", true},
+                                      {"verify deep.1", "a = 3\n", "h_done", true}};
+  // one finished run in the cache
+  const fs::path done = trench::apps::prepare_run_dir(jobs[2], out);
+  fs::create_directories(done / "out");
+  std::ofstream(done / "out" / "summary.json") << "{\"angle_deg\": 27.5}";
+  // the verification replicate fails: its log's error line is kept beside it
+  const fs::path vdir = trench::apps::prepare_run_dir(jobs[1], out);
+  CHECK(fs::exists(vdir / "case.toml"));
+  std::ofstream(vdir / "log.txt") << "lab: filling\nerror: lab: fill did not settle after 400000 steps\n";
+  PointResult r;
+  REQUIRE(trench::apps::mark_not_finished(jobs[1], r, vdir));
+  CHECK(r.failed);
+  CHECK(r.error == "lab: fill did not settle after 400000 steps");
+  REQUIRE(fs::exists(vdir / trench::apps::kNotFinished));
+  // a design run may not fail: nothing is marked (the calibration stops on it)
+  const fs::path ddir = trench::apps::prepare_run_dir(jobs[0], out);
+  PointResult rd;
+  CHECK_FALSE(trench::apps::mark_not_finished(jobs[0], rd, ddir));
+  CHECK_FALSE(fs::exists(ddir / trench::apps::kNotFinished));
+  // on resume: the finished run is read, the failed replicate is not re-run (failed, with its
+  // error), the design run without a summary is run again
+  std::vector<PointResult> res(jobs.size());
+  const auto todo = trench::apps::resolve_cached(jobs, plan, out, res);
+  REQUIRE(todo.size() == 1);
+  CHECK(todo[0] == 0);
+  CHECK(res[2].cached);
+  CHECK(res[2].response == Approx(27.5));
+  CHECK(res[1].cached);
+  CHECK(res[1].failed);
+  CHECK(res[1].error == "lab: fill did not settle after 400000 steps");
+  CHECK(res[1].run_dir == "runs/h_verify");
+  // a run folder made afresh loses the mark (and any output): that run is run again
+  trench::apps::prepare_run_dir(jobs[1], out);
+  CHECK_FALSE(fs::exists(vdir / trench::apps::kNotFinished));
+  std::vector<PointResult> res2(jobs.size());
+  CHECK(trench::apps::resolve_cached(jobs, plan, out, res2).size() == 2);
 }

@@ -1,0 +1,36 @@
+#pragma once
+// The run cache of `calibrate` (apps/cmd_calibrate.cpp): each DEM lab run of a calibration lives in
+// OUT/runs/<hash of its case text>/ (case.toml, log.txt, out/summary.json). A run with a summary
+// is done; a verification replicate that did not finish (may_fail) leaves not_finished.txt with
+// its error line beside its log, and is not re-run either (the same case gives the same outcome:
+// the DEM is deterministic for a seed and thread count). Everything else is run (again).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "apps/calibrate.hpp"
+
+namespace trench::apps {
+
+// Beside a run's log: the error of a verification replicate that did not finish.
+inline constexpr const char* kNotFinished = "not_finished.txt";
+
+// The response in a lab summary: `angle_deg`, or `shear_strength_kPa` at one normal stress
+// (plan.response_at). Throws std::runtime_error naming the file and the key when it is missing.
+double read_response(const std::filesystem::path& summary, const CalibrationPlan& plan);
+
+// Fills the run folder of every job (relative to out_dir) and the outcome of those already in
+// the cache (a response, or failed with the recorded error for a may_fail job); returns the
+// indices of the jobs still to run.
+std::vector<std::size_t> resolve_cached(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
+                                        const std::filesystem::path& out_dir, std::vector<PointResult>& res);
+
+// Makes the job's run folder afresh (no output, partial output or not-finished mark of an
+// earlier run) with its case.toml; returns the folder.
+std::filesystem::path prepare_run_dir(const PointJob& job, const std::filesystem::path& out_dir);
+
+// A run that may fail (a verification replicate) and did: marked failed with the error line of
+// its log, recorded in not_finished.txt; returns false (nothing marked) for a job that may not fail.
+bool mark_not_finished(const PointJob& job, PointResult& res, const std::filesystem::path& dir);
+
+}  // namespace trench::apps
