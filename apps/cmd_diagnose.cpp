@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -21,6 +22,8 @@
 #include "diagnosis/effects.hpp"
 #include "diagnosis/effects_synth.hpp"
 #include "diagnosis/recording.hpp"
+#include "diagnosis/residuals.hpp"
+#include "diagnosis/scalars.hpp"
 
 namespace fs = std::filesystem;
 
@@ -61,6 +64,82 @@ diagnosis::SimResult sim_result(const coupling::TrenchRun& run, const coupling::
   return s;
 }
 
+// The settled bin of `spec`, built and saved at `path`.
+void build_bin(const dem::SoilBinSpec& spec, const fs::path& path, const char* what) {
+  dem::Simulation sim;
+  std::unique_ptr<dem::BondModel> bonds;
+  if (spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, spec.seed);
+  std::fprintf(stderr, "diagnose: building the %s soil bin (%g x %g x %g m, seed %llu)\n", what, spec.length, spec.width,
+               spec.depth, static_cast<unsigned long long>(spec.seed));
+  const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds.get(), {});
+  dem::save_soil_bin(path.string(), sim, bonds.get(), spec);
+  std::fprintf(stderr, "diagnose: %s soil bin: %zu particles, %.1f s\n", what, rep.particles, rep.wall_seconds);
+}
+
+// One trench run of the base case with `settings` from the saved bin `bin`, in
+// out_dir/runs/run_NNN (calls counts them); `take` reads the finished run.
+void run_candidate(const cases::TrenchCase& base, const std::string& source, const std::vector<diagnosis::EffectSetting>& settings,
+                   const fs::path& bin, const fs::path& out_dir, const std::string& what, int& calls,
+                   const std::function<void(const coupling::TrenchRun&, const coupling::TrenchResults&)>& take) {
+  TrenchJob job;
+  job.c = base;
+  job.c.soil_bin_file = bin.string();
+  for (const auto& s : settings) job.c.effects.push_back(diagnosis::make_effect(s.name, s.params));
+  job.source = source;
+  char name[32];
+  std::snprintf(name, sizeof name, "run_%03d", calls++);
+  job.out_dir = (out_dir / "runs" / name).string();
+  job.pictures = false;
+  bool got = false;
+  job.on_finish = [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res, const nlohmann::json&) {
+    take(run, res);
+    got = true;
+  };
+  std::string label = what;
+  for (const auto& s : settings) label += (label.empty() ? "" : " + ") + diagnosis::make_effect(s.name, s.params).text();
+  std::fprintf(stderr, "diagnose: simulation %d: %s\n", calls, label.empty() ? "base model" : label.c_str());
+  const int rc = run_trench_job(job);
+  if (rc != 0 || !got) throw std::runtime_error("diagnose: a candidate simulation did not complete (" + std::string(name) + ")");
+}
+
+// The scalars of a finished run: the data-zone mean draft with its AR(1) standard error (the
+// trace as synthesize records it), the width and ridge over the valid stations (sd / sqrt(n)).
+diagnosis::ScalarSim scalar_sim(const coupling::TrenchRun& run, const coupling::TrenchResults& res, double nominal) {
+  diagnosis::ScalarSim s;
+  const diagnosis::Recording r = diagnosis::recording_from_trench(run, res, nominal, "model", "");
+  std::vector<double> zone;
+  for (std::size_t k = 0; k < r.force.size(); ++k)
+    if (r.force.x[k] >= r.conditions.zone_x0 && r.force.x[k] <= r.conditions.zone_x1) zone.push_back(r.force.fx[k]);
+  double se = NAN;
+  if (zone.size() >= 8) {
+    double mean = 0;
+    for (double v : zone) mean += v;
+    mean /= static_cast<double>(zone.size());
+    std::vector<double> dev;
+    for (double v : zone) dev.push_back(v - mean);
+    se = std::sqrt(diagnosis::variance_of_mean(diagnosis::estimate_noise_null(dev), dev.size()));
+  }
+  s.q["draft_force_N"] = {res.draft, se, static_cast<int>(zone.size())};
+  auto over_stations = [&](auto get, double scale) {
+    std::vector<double> v;
+    for (const auto& st : res.stations)
+      if (st.measure.valid && std::isfinite(get(st.measure))) v.push_back(scale * get(st.measure));
+    diagnosis::ScalarValue out{NAN, NAN, static_cast<int>(v.size())};
+    if (v.empty()) return out;
+    double m = 0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    double ss = 0;
+    for (double x : v) ss += (x - m) * (x - m);
+    out.value = m;
+    out.se = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size())) : NAN;
+    return out;
+  };
+  s.q["trench_width_mm"] = over_stations([](const coupling::ProfileMeasure& p) { return p.width; }, 1e3);
+  s.q["ridge_height_mm"] = over_stations([](const coupling::ProfileMeasure& p) { return p.ridge_height; }, 1e3);
+  return s;
+}
+
 // fit.csv: the recording, the base model and the final model on the recording's samples.
 std::string fit_csv(const diagnosis::Recording& rec, const diagnosis::Diagnosis& d) {
   std::ostringstream os;
@@ -79,16 +158,12 @@ std::string fit_csv(const diagnosis::Recording& rec, const diagnosis::Diagnosis&
   return os.str();
 }
 
-}  // namespace
-
-int run_diagnose(const DiagnoseOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (o.case_path.empty() || o.recording_dir.empty() || o.out_dir.empty())
-    throw std::invalid_argument("diagnose: --case, --recording and --out are required");
-  const diagnosis::Recording rec = diagnosis::load_recording(o.recording_dir);
+// The base case of a diagnosis, checked (no effects on, known --effects), with its source text;
+// warns when its speed or depth differ from the recording's.
+cases::TrenchCase load_base(const DiagnoseOptions& o, double rec_speed, double rec_depth, std::string& source) {
   cases::TrenchCase base;
   cases::load_trench_case(o.case_path, base);
-  const std::string source = read_text(o.case_path);
+  source = read_text(o.case_path);
   if (o.threads > 0) base.spec.threads = o.threads;
   if (!base.effects.empty())
     throw std::invalid_argument(o.case_path + ": [[effects]]: the base case of a diagnosis must not switch effects on "
@@ -97,55 +172,96 @@ int run_diagnose(const DiagnoseOptions& o) {
     if (!diagnosis::find_effect(e))
       throw std::invalid_argument("diagnose: --effects: unknown effect '" + e + "' (known: " + diagnosis::effect_names() + ")");
   const double nominal = base.run.field_speed;
-  if (std::abs(nominal - rec.conditions.nominal_speed) > 1e-3 * nominal)
+  if (std::abs(nominal - rec_speed) > 1e-3 * nominal)
     std::fprintf(stderr, "diagnose: warning: the case's speed %.4g m/s differs from the recording's nominal %.4g m/s\n", nominal,
-                 rec.conditions.nominal_speed);
-  if (std::abs(base.run.depth - rec.conditions.depth) > 1e-3)
+                 rec_speed);
+  if (std::abs(base.run.depth - rec_depth) > 1e-3)
     std::fprintf(stderr, "diagnose: warning: the case's tool depth %.4g m differs from the recording's %.4g m\n", base.run.depth,
-                 rec.conditions.depth);
+                 rec_depth);
+  return base;
+}
 
-  RunOutput out(o.out_dir);
-  // 1. the settled bin, once (and a second one of another seed for the replicate)
-  auto build_bin = [&](dem::SoilBinSpec spec, const fs::path& path, const char* what) {
-    dem::Simulation sim;
-    std::unique_ptr<dem::BondModel> bonds;
-    if (spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, spec.seed);
-    std::fprintf(stderr, "diagnose: building the %s soil bin (%g x %g x %g m, seed %llu)\n", what, spec.length, spec.width,
-                 spec.depth, static_cast<unsigned long long>(spec.seed));
-    const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds.get(), {});
-    dem::save_soil_bin(path.string(), sim, bonds.get(), spec);
-    std::fprintf(stderr, "diagnose: %s soil bin: %zu particles, %.1f s\n", what, rep.particles, rep.wall_seconds);
-  };
+// The settled bin: the case's soil_bin_file, or built once into OUT/soil_bin.bin. Absolute path.
+fs::path base_bin(const cases::TrenchCase& base, RunOutput& out) {
   fs::path bin_path = base.soil_bin_file;
   if (bin_path.empty()) {
     bin_path = out.file("soil_bin.bin");
     build_bin(base.spec, bin_path, "base");
   }
-  const fs::path bin_abs = fs::absolute(bin_path);
+  return fs::absolute(bin_path);
+}
+
+// A scalar recording (diagnosis/scalars.hpp): the base model, its replicate on a bin of another
+// seed (always: with three numbers the noise has no other source), one probe per candidate and a
+// check of the best consistent ones.
+int run_diagnose_scalars(const DiagnoseOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const diagnosis::ScalarRecording rec = diagnosis::load_scalar_recording(o.recording_dir);
+  std::string source;
+  const cases::TrenchCase base = load_base(o, rec.nominal_speed, rec.depth, source);
+  const double nominal = base.run.field_speed;
+  RunOutput out(o.out_dir);
+  const fs::path bin = base_bin(base, out);
+  int calls = 0;
+  auto run_from = [&](const std::vector<diagnosis::EffectSetting>& settings, const fs::path& b, const std::string& what) {
+    diagnosis::ScalarSim r;
+    run_candidate(base, source, settings, b, out.dir(), what, calls,
+                  [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res) { r = scalar_sim(run, res, nominal); });
+    return r;
+  };
+  dem::SoilBinSpec rs = base.spec;
+  rs.seed = base.spec.seed + kReplicateSeedOffset;
+  const fs::path rep_bin = fs::absolute(out.file("soil_bin_replicate.bin"));
+  build_bin(rs, rep_bin, "replicate");
+  const diagnosis::ScalarSim replicate = run_from({}, rep_bin, "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")");
+
+  diagnosis::CandidateOptions copt;
+  copt.tool_depth = base.run.depth;
+  for (const auto& L : base.spec.layers) copt.layer_bottoms.push_back(L.bottom);
+  copt.only = o.effects;
+  copt.bonds = base.spec.form_bonds;
+  diagnosis::Recording none;   // no trace: the candidates' placement sees nothing located and no speed column
+  none.conditions.depth = rec.depth;
+  none.conditions.nominal_speed = rec.nominal_speed;
+  const auto candidates = diagnosis::default_candidates(none, copt);
+  diagnosis::ScalarDiagnosis d = diagnosis::diagnose_scalars(
+      rec, [&](const std::vector<diagnosis::EffectSetting>& s) { return run_from(s, bin, ""); }, replicate, candidates);
+  d.simulations += 1;   // the replicate
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  write_file_atomic(out.file("diagnosis.json"), diagnosis::scalar_diagnosis_json(rec, d));
+  write_file_atomic(out.file("REPORT.md"), diagnosis::scalar_diagnosis_report_md(rec, d));
+  out.commit();
+  int consistent = 0;
+  for (const auto& c : d.candidates) consistent += c.consistent ? 1 : 0;
+  std::fprintf(stderr, "diagnose: scalar recording: %d consistent candidate(s), none accepted (see REPORT.md); %d simulations, %.0f s; wrote %s\n",
+               consistent, d.simulations, d.seconds, o.out_dir.c_str());
+  return 0;
+}
+
+}  // namespace
+
+int run_diagnose(const DiagnoseOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (o.case_path.empty() || o.recording_dir.empty() || o.out_dir.empty())
+    throw std::invalid_argument("diagnose: --case, --recording and --out are required");
+  if (diagnosis::is_scalar_recording(o.recording_dir)) return run_diagnose_scalars(o);
+  const diagnosis::Recording rec = diagnosis::load_recording(o.recording_dir);
+  std::string source;
+  const cases::TrenchCase base = load_base(o, rec.conditions.nominal_speed, rec.conditions.depth, source);
+  const double nominal = base.run.field_speed;
+
+  RunOutput out(o.out_dir);
+  // 1. the settled bin, once (and a second one of another seed for the replicate)
+  const fs::path bin_abs = base_bin(base, out);
 
   // 2. the simulator: one trench run per call, from a saved bin
   int calls = 0;
   auto run_from = [&](const std::vector<diagnosis::EffectSetting>& settings, const fs::path& bin, const std::string& what) {
-    TrenchJob job;
-    job.c = base;
-    job.c.soil_bin_file = bin.string();
-    for (const auto& s : settings) job.c.effects.push_back(diagnosis::make_effect(s.name, s.params));
-    job.source = source;
-    char name[32];
-    std::snprintf(name, sizeof name, "run_%03d", calls++);
-    job.out_dir = (out.dir() / "runs" / name).string();
-    job.pictures = false;
     diagnosis::SimResult result;
-    bool got = false;
-    job.on_finish = [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res, const nlohmann::json&) {
-      result = sim_result(run, res, rec, job.c.spec, nominal);
-      got = true;
-    };
-    std::string label = what;
-    for (const auto& s : settings) label += (label.empty() ? "" : " + ") + diagnosis::make_effect(s.name, s.params).text();
-    std::fprintf(stderr, "diagnose: simulation %d: %s\n", calls, label.empty() ? "base model" : label.c_str());
-    const int rc = run_trench_job(job);
-    if (rc != 0 || !got) throw std::runtime_error("diagnose: a candidate simulation did not complete (" + std::string(name) + ")");
+    run_candidate(base, source, settings, bin, out.dir(), what, calls,
+                  [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res) {
+                    result = sim_result(run, res, rec, base.spec, nominal);
+                  });
     return result;
   };
   diagnosis::Simulator simulate = [&](const std::vector<diagnosis::EffectSetting>& settings) {
@@ -197,7 +313,7 @@ void register_diagnose(CLI::App& app) {
                                  "Locate where a simulation and a recording differ, name the missing physics, fit it "
                                  "(writes OUT/diagnosis.json, OUT/REPORT.md)");
   sub->add_option("--case", o->case_path, "base trench case (TOML)")->required()->check(CLI::ExistingFile);
-  sub->add_option("--recording", o->recording_dir, "recording folder (recording.toml, force.csv, profiles.csv)")
+  sub->add_option("--recording", o->recording_dir, "recording folder (recording.toml, force.csv, profiles.csv; or a scalar recording: recording.toml with [scalars])")
       ->required()
       ->check(CLI::ExistingDirectory);
   sub->add_option("--out", o->out_dir, "output folder (committed when complete)")->required();

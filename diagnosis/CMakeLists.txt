@@ -24,6 +24,7 @@ add_library(trench_diagnosis STATIC
   effects_synth.cpp
   diagnose.cpp
   candidates.cpp
+  scalars.cpp
   ${DIAGNOSIS_EFFECTS})
 target_include_directories(trench_diagnosis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_diagnosis PUBLIC trench_coupling trench_dem

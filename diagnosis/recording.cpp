@@ -511,6 +511,9 @@ void write_file(const fs::path& p, const std::string& text) {
 
 Recording load_recording(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail(dir.string() + ": not a recording folder (no such directory)");
+  if (is_scalar_recording(dir))
+    fail((dir / "recording.toml").string() + ": a scalar recording ([scalars]: numbers, no force trace or profiles); "
+         "load it with load_scalar_recording (`diagnose` does so by itself)");
   Recording rec;
   const ConditionsFile cf = read_conditions(dir / "recording.toml");
   rec.conditions = cf.c;
@@ -625,6 +628,103 @@ void write_recording(const Recording& rec, const fs::path& dir_in) {
     fs::remove_all(tmp, ec);
     throw;
   }
+}
+
+bool is_scalar_recording(const fs::path& dir) {
+  try {
+    const toml::table root = toml::parse_file((dir / "recording.toml").string());
+    return root.get("scalars") != nullptr;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+ScalarRecording load_scalar_recording(const fs::path& dir) {
+  if (!fs::is_directory(dir)) fail(dir.string() + ": not a recording folder (no such directory)");
+  const fs::path path = dir / "recording.toml";
+  const std::string file = path.string();
+  if (!fs::is_regular_file(path)) fail(file + ": missing (a recording folder needs recording.toml)");
+  toml::table root;
+  try {
+    root = toml::parse_file(file);
+  } catch (const toml::parse_error& e) {
+    fail(src(file, e.source()) + ": TOML syntax error: " + std::string(e.description()));
+  } catch (const std::exception& e) {
+    fail(file + ": cannot read: " + e.what());
+  }
+  auto table = [&](const toml::table& in, const char* name, bool required) -> const toml::table* {
+    const toml::node* n = in.get(name);
+    if (!n) {
+      if (required) fail(file + ": missing table [" + std::string(name) + "]");
+      return nullptr;
+    }
+    const toml::table* t = n->as_table();
+    if (!t) fail(src(file, n->source()) + ": '" + name + "' must be a table [" + name + "]");
+    return t;
+  };
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (key != "recording" && key != "conditions" && key != "scalars")
+      fail(src(file, k.source().begin.line ? k.source() : v.source()) + ": unknown key or table '" + key +
+           "' (a scalar recording has [recording], [conditions], [scalars])");
+  }
+  ScalarRecording out;
+  {
+    Keys r(*table(root, "recording", true), file, "recording");
+    out.name = r.string("name", true);
+    if (out.name.empty()) r.bad("name", "a non-empty name");
+    out.source = r.string("source", false);
+    r.finish();
+  }
+  {
+    Keys k(*table(root, "conditions", true), file, "conditions");
+    out.depth = k.number("depth_m");
+    if (!(out.depth > 0 && out.depth <= limits::kMaxDepth)) k.bad("depth_m", "a tool depth in (0, 2] m");
+    out.nominal_speed = k.number("nominal_speed_mps");
+    if (!(out.nominal_speed > 0 && out.nominal_speed <= limits::kMaxSpeed))
+      k.bad("nominal_speed_mps", "a speed in (0, 20] m/s (5 km/h is 1.389 m/s)");
+    k.finish();
+  }
+  const toml::table& st = *table(root, "scalars", true);
+  const std::map<std::string, std::pair<double, std::string>> bound = {
+      {"draft_force_N", {limits::kMaxForce, "a draft force in (0, 1e6] N"}},
+      {"trench_width_mm", {5000.0, "a trench width in [1, 5000] mm (in mm, not m)"}},
+      {"ridge_height_mm", {2000.0, "a ridge height in (0, 2000] mm (in mm, not m)"}}};
+  Keys k(st, file, "scalars");
+  const toml::table* sd = nullptr;
+  if (st.get("sd")) {
+    sd = table(st, "sd", false);
+    k.get("sd");
+  }
+  for (const std::string& key : scalar_keys()) {
+    if (!k.has(key)) continue;
+    ScalarQuantity q;
+    q.key = key;
+    q.value = k.number(key);
+    const double lo = key == "trench_width_mm" ? 1.0 : 0.0;
+    if (!(q.value > lo && q.value <= bound.at(key).first) && !(key == "trench_width_mm" && q.value == lo))
+      k.bad(key, bound.at(key).second);
+    out.quantities.push_back(q);
+  }
+  k.finish();
+  if (out.quantities.empty())
+    fail(src(file, st.source()) + ": [scalars] needs at least one of draft_force_N, trench_width_mm, ridge_height_mm");
+  if (sd) {
+    Keys s(*sd, file, "scalars.sd");
+    for (ScalarQuantity& q : out.quantities) {
+      if (!s.has(q.key)) continue;
+      const double v = s.number(q.key);
+      if (!(v > 0 && v <= 10 * q.value)) s.bad(q.key, "a standard deviation > 0 and at most 10 x the value");
+      q.sd = v;
+    }
+    s.finish();   // an sd for a quantity that is not given is an unknown key here
+  }
+  if (fs::exists(dir / "lab.csv")) out.lab = read_lab(dir / "lab.csv");
+  for (const char* f : {"force.csv", "profiles.csv"})
+    if (fs::exists(dir / f))
+      fail((dir / f).string() + ": a scalar recording (recording.toml has [scalars]) takes no " + f +
+           "; remove [scalars] to diagnose the trace, or the file to diagnose the numbers");
+  return out;
 }
 
 int find_station(const Recording& rec, double station_x) {

@@ -124,4 +124,46 @@ void write_recording(const Recording& rec, const std::filesystem::path& dir);
 // Number of the profile belonging to station x (within limits::kStationTolerance), or -1.
 int find_station(const Recording& rec, double station_x);
 
+// ---------------------------------------------------------------------------------------------
+// A SCALAR recording: what a field paper prints of one test (its mean draft, trench width, ridge
+// height; perhaps the lab values of the soil), with no force trace and no profiles. A folder
+// with recording.toml and optionally lab.csv (as above):
+//
+//   [recording]
+//   name = "Hao et al. 2025, field test"   # required, non-empty
+//   source = "Section 3.3"                  # optional
+//   [conditions]
+//   depth_m = 0.18                          # (0, 2]
+//   nominal_speed_mps = 1.389               # (0, 20]
+//   [scalars]                               # at least one of these keys, no other
+//   draft_force_N = 1526.94                 # (0, 1e6]
+//   trench_width_mm = 249.6                 # [1, 5000] (mm: 0.2496 would be metres)
+//   ridge_height_mm = 52.8                  # (0, 2000]
+//   [scalars.sd]                            # optional: sd of each value as measured (same keys, > 0,
+//   draft_force_N = 120.0                   # at most 10 x the value)
+//
+// A folder is a scalar recording when its recording.toml has a [scalars] table.
+struct ScalarQuantity {
+  std::string key;                        // draft_force_N, trench_width_mm or ridge_height_mm
+  double value = 0;                       // in the key's unit
+  std::optional<double> sd;               // when given
+};
+struct ScalarRecording {
+  std::string name, source;
+  double depth = 0;                       // m
+  double nominal_speed = 0;               // m/s
+  std::vector<ScalarQuantity> quantities; // in the order draft, width, ridge (those given)
+  std::vector<LabRow> lab;                // empty when there is no lab.csv
+};
+inline const std::vector<std::string>& scalar_keys() {
+  static const std::vector<std::string> k = {"draft_force_N", "trench_width_mm", "ridge_height_mm"};
+  return k;
+}
+// True when dir/recording.toml parses and has a [scalars] table (false for anything else: the
+// loaders give the errors).
+bool is_scalar_recording(const std::filesystem::path& dir);
+// Loads and checks a scalar recording. Throws RecordingError naming the file, the line and key
+// (or the lab.csv row), and what was expected.
+ScalarRecording load_scalar_recording(const std::filesystem::path& dir);
+
 }  // namespace diagnosis

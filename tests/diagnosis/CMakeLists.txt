@@ -4,6 +4,7 @@ trench_add_test(test_diagnosis
     test_residuals.cpp
     test_effects.cpp
     test_diagnose.cpp
+    test_scalars.cpp
   LIBS trench_diagnosis
   LABELS diagnosis)
 

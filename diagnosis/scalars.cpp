@@ -1,0 +1,354 @@
+#include "diagnosis/scalars.hpp"
+
+#include <boost/math/distributions/normal.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace diagnosis {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+struct KeyInfo {
+  const char* words;   // "draft force"
+  const char* unit;    // "N"
+  const char* f;       // printf format of a value
+};
+const KeyInfo& info(const std::string& key) {
+  static const KeyInfo draft{"draft force", "N", "%.0f"}, width{"trench width", "mm", "%.1f"}, ridge{"ridge height", "mm", "%.1f"};
+  if (key == "draft_force_N") return draft;
+  if (key == "trench_width_mm") return width;
+  if (key == "ridge_height_mm") return ridge;
+  throw std::invalid_argument("diagnose_scalars: unknown quantity '" + key + "'");
+}
+std::string value_text(const std::string& key, double v) {
+  if (!std::isfinite(v)) return "not produced";
+  return fmt(info(key).f, v) + " " + info(key).unit;
+}
+
+double value_of(const ScalarSim& s, const std::string& key) {
+  const auto it = s.q.find(key);
+  return it == s.q.end() ? kNaN : it->second.value;
+}
+
+std::map<std::string, double> values(const ScalarSim& s, const ScalarRecording& rec) {
+  std::map<std::string, double> out;
+  for (const auto& q : rec.quantities) out[q.key] = value_of(s, q.key);
+  return out;
+}
+
+// sum of z^2 over the quantities produced in `sim`, with the mismatches' noise; counts them
+double misfit(const std::vector<ScalarMismatch>& mm, const std::map<std::string, double>& sim, int* produced = nullptr) {
+  double s = 0;
+  int n = 0;
+  for (const auto& m : mm) {
+    const auto it = sim.find(m.key);
+    if (it == sim.end() || !std::isfinite(it->second) || !(m.noise > 0)) continue;
+    const double z = (m.recorded - it->second) / m.noise;
+    s += z * z;
+    ++n;
+  }
+  if (produced) *produced = n;
+  return s;
+}
+
+}  // namespace
+
+ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulator& simulate, const ScalarSim& replicate,
+                                 const std::vector<CandidateSpec>& candidates, const ScalarDiagnosisOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (rec.quantities.empty()) throw std::invalid_argument("diagnose_scalars: the recording has no quantity");
+  ScalarDiagnosis d;
+  const ScalarSim base = simulate({});
+  ++d.simulations;
+  for (const auto& q : rec.quantities)
+    if (!base.q.count(q.key)) throw std::invalid_argument("diagnose_scalars: the simulation gives no '" + q.key + "'");
+
+  // 1-2. noise and mismatches
+  const double m = static_cast<double>(rec.quantities.size());
+  boost::math::normal_distribution<double> N01;
+  d.z_critical = boost::math::quantile(boost::math::complement(N01, options.alpha / (2.0 * m)));
+  for (const auto& q : rec.quantities) {
+    ScalarMismatch mm;
+    mm.key = q.key;
+    mm.recorded = q.value;
+    const ScalarValue& b = base.q.at(q.key);
+    mm.simulated = b.value;
+    mm.replicate = value_of(replicate, q.key);
+    mm.measured = std::isfinite(b.value);
+    mm.noise_within = std::isfinite(b.se) ? b.se : 0.0;
+    mm.noise_replicate = std::isfinite(mm.replicate) && mm.measured ? std::abs(b.value - mm.replicate) / std::sqrt(2.0) : 0.0;
+    const double model = std::max(mm.noise_within, mm.noise_replicate);
+    const double sd = q.sd ? *q.sd : 0.0;
+    d.recording_sd_given = d.recording_sd_given || q.sd.has_value();
+    mm.noise = std::sqrt(model * model + sd * sd);
+    if (mm.measured) {
+      mm.residual = q.value - b.value;
+      mm.relative = -mm.residual / q.value;   // simulated relative to recorded: (sim - rec) / rec
+      mm.z = mm.noise > 0 ? mm.residual / mm.noise : kNaN;
+      mm.significant = std::isfinite(mm.z) && std::abs(mm.z) > d.z_critical;
+    } else {
+      mm.residual = mm.relative = mm.z = kNaN;
+      mm.significant = true;   // a mismatch of kind
+    }
+    d.mismatches.push_back(mm);
+  }
+  d.base_misfit = misfit(d.mismatches, values(base, rec));
+
+  // the primary quantity: the draft when recorded and produced, else the produced one with the largest |z|
+  const ScalarMismatch* primary = nullptr;
+  for (const auto& mm : d.mismatches)
+    if (mm.key == "draft_force_N" && mm.measured) primary = &mm;
+  if (!primary)
+    for (const auto& mm : d.mismatches)
+      if (mm.measured && (!primary || std::abs(mm.z) > std::abs(primary->z))) primary = &mm;
+  bool any_significant = false;
+  for (const auto& mm : d.mismatches) any_significant = any_significant || mm.significant;
+  if (primary) d.primary = primary->key;
+
+  // 3. screen
+  for (const CandidateSpec& c : candidates) {
+    ScalarCandidate sc;
+    sc.effect = c.effect;
+    sc.describe = c.describe;
+    sc.magnitude = c.magnitude;
+    sc.unit = c.unit;
+    sc.none = c.none;
+    sc.probe = c.probe;
+    sc.lower = c.lower;
+    sc.upper = c.upper;
+    sc.fixed = c.fixed;
+    auto rule_out = [&](const std::string& why) {
+      sc.why = why;
+      d.log.push_back(c.effect + ": ruled out: " + why);
+      d.candidates.push_back(sc);
+    };
+    if (!any_significant) {
+      rule_out("not screened: nothing differs beyond the noise");
+      continue;
+    }
+    if (!primary) {
+      rule_out("not screened: the model produces none of the recorded quantities");
+      continue;
+    }
+    if (c.place) {
+      const Located none_located{};
+      const std::string why = c.place(none_located, sc.fixed, sc.probe);
+      if (!why.empty()) {
+        rule_out(why + " (a scalar recording has no trace to locate in and no speed column)");
+        continue;
+      }
+    }
+    EffectSetting s{c.effect, sc.fixed};
+    s.params[c.magnitude] = sc.probe;
+    const ScalarSim at = simulate({s});
+    ++d.simulations;
+    sc.screened = true;
+    sc.at_probe = values(at, rec);
+    const double dp = sc.at_probe[primary->key] - primary->simulated;
+    if (!std::isfinite(dp)) {
+      rule_out("its probe run (" + c.magnitude + " = " + fmt("%.4g", sc.probe) + ") does not produce the " +
+               info(primary->key).words);
+      continue;
+    }
+    if (std::abs(dp) < primary->noise) {
+      rule_out("its change of the " + std::string(info(primary->key).words) + " at the probe (" + fmt("%+.4g", dp) + " " +
+               info(primary->key).unit + ") is within the noise (" + fmt("%.4g", primary->noise) + "): these data cannot see it");
+      continue;
+    }
+    sc.scale = primary->residual / dp;
+    sc.needed = sc.none + sc.scale * (sc.probe - sc.none);
+    if (!(sc.scale > 0)) {
+      rule_out("it moves the " + std::string(info(primary->key).words) + " away from the recording (" + fmt("%+.4g", dp) + " " +
+               info(primary->key).unit + " at the probe; the recording lies " + fmt("%+.4g", primary->residual) + " from the model)");
+      continue;
+    }
+    if (sc.needed < sc.lower || sc.needed > sc.upper) {
+      rule_out("the magnitude that would match the " + std::string(info(primary->key).words) + ", " + c.magnitude + " = " +
+               fmt("%.4g", sc.needed) + ", lies outside its bounds [" + fmt("%.4g", sc.lower) + ", " + fmt("%.4g", sc.upper) + "]");
+      continue;
+    }
+    for (const auto& mm : d.mismatches) {
+      const double b = mm.simulated, p = sc.at_probe[mm.key];
+      sc.predicted[mm.key] = std::isfinite(b) && std::isfinite(p) ? b + sc.scale * (p - b) : kNaN;
+    }
+    sc.predicted_misfit = misfit(d.mismatches, sc.predicted);
+    sc.consistent = true;
+    d.log.push_back(c.effect + ": consistent: " + c.magnitude + " = " + fmt("%.4g", sc.needed) + " would match the " +
+                    info(primary->key).words + " (linear from the probe " + fmt("%.4g", sc.probe) + ")");
+    d.candidates.push_back(sc);
+  }
+
+  // 4. check the best consistent ones at their magnitude
+  std::vector<ScalarCandidate*> order;
+  for (auto& c : d.candidates)
+    if (c.consistent) order.push_back(&c);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const ScalarCandidate* a, const ScalarCandidate* b) { return a->predicted_misfit < b->predicted_misfit; });
+  for (int k = 0; k < options.check_top && k < static_cast<int>(order.size()); ++k) {
+    ScalarCandidate& c = *order[static_cast<std::size_t>(k)];
+    EffectSetting s{c.effect, c.fixed};
+    s.params[c.magnitude] = c.needed;
+    c.at_needed = values(simulate({s}), rec);
+    ++d.simulations;
+    c.checked = true;
+    c.checked_misfit = misfit(d.mismatches, c.at_needed);
+    d.log.push_back(c.effect + ": checked at " + c.magnitude + " = " + fmt("%.4g", c.needed) + ": misfit " +
+                    fmt("%.3g", d.base_misfit) + " -> " + fmt("%.3g", c.checked_misfit));
+  }
+
+  // 5. what can and cannot be concluded
+  for (const auto& mm : d.mismatches) {
+    const KeyInfo& k = info(mm.key);
+    if (!mm.measured) {
+      d.conclusions.push_back("The " + std::string(k.words) + " is not produced by the model (recorded " + value_text(mm.key, mm.recorded) +
+                              "): a mismatch of kind, not of degree (for the width and ridge: no trench opened at any station).");
+    } else {
+      d.conclusions.push_back(
+          "The " + std::string(k.words) + " is " + fmt("%.1f", 100 * std::abs(mm.relative)) + " % " + (mm.relative > 0 ? "high" : "low") +
+          " in the model (" + value_text(mm.key, mm.simulated) + " against " + value_text(mm.key, mm.recorded) + "; z = " +
+          fmt("%.1f", mm.z) + " against a noise of " + fmt(k.f, mm.noise) + " " + k.unit + ", " +
+          (mm.significant ? "significant" : "within the noise") + " at " + fmt("%.2g", options.alpha) + " over the " +
+          std::to_string(d.mismatches.size()) + " quantities" + (d.recording_sd_given ? "" : "; the recording gives no scatter, so the noise is the model's alone and the z is an upper bound") + ").");
+    }
+  }
+  int consistent = 0;
+  std::string names;
+  for (const auto& c : d.candidates)
+    if (c.consistent) {
+      ++consistent;
+      names += (names.empty() ? "" : ", ") + c.effect + " (" + c.magnitude + " = " + fmt("%.3g", c.needed) + ")";
+    }
+  if (!any_significant) {
+    d.conclusions.push_back("Nothing differs beyond the noise: no candidate was screened.");
+  } else if (consistent == 0) {
+    d.conclusions.push_back("No candidate can explain the " + std::string(primary ? info(primary->key).words : "mismatch") +
+                            " within its bounds: the missing physics is none of those screened (see the reasons).");
+  } else {
+    d.conclusions.push_back(std::to_string(consistent) + " candidate(s) can match the " + info(primary->key).words +
+                            " at some magnitude within their bounds: " + names + ".");
+  }
+  d.conclusions.push_back(
+      "Nothing is accepted. With " + std::to_string(d.mismatches.size()) + " number(s), " +
+      std::to_string(std::count_if(d.mismatches.begin(), d.mismatches.end(), [](const ScalarMismatch& x) { return !x.measured; })) +
+      " of them not produced by the model, a candidate with one free magnitude matches one number by construction, and nothing is "
+      "left to test it on: the rule of the full diagnosis (an improvement that holds on data the fit never saw) cannot be applied. "
+      "What would decide between the candidates: the force trace along the track (where the draft differs), the surface profiles "
+      "(the trench's shape), or lab values the model was not calibrated to (a second normal stress in the shear test).");
+  if (!rec.lab.empty())
+    d.conclusions.push_back(
+        "The recording's " + std::to_string(rec.lab.size()) +
+        " lab value(s) are not compared here (the model's soil was calibrated to lab values: `trench-simulation validate` re-checks "
+        "them). Candidates that change the soil everywhere (stratification, rolling resistance, bond spread) would move those lab "
+        "values too; those acting only in the field (hard pan, patch, soil-tool adhesion, recorded speed) are not bounded by them.");
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return d;
+}
+
+std::string scalar_diagnosis_json(const ScalarRecording& rec, const ScalarDiagnosis& d) {
+  using nlohmann::ordered_json;
+  auto num = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
+  auto map = [&](const std::map<std::string, double>& m) {
+    ordered_json o = ordered_json::object();
+    for (const auto& [k, v] : m) o[k] = num(v);
+    return o;
+  };
+  ordered_json j;
+  j["recording"] = {{"name", rec.name}, {"source", rec.source}, {"kind", "scalar"}};
+  ordered_json mm = ordered_json::array();
+  for (const auto& m : d.mismatches)
+    mm.push_back({{"quantity", m.key},       {"recorded", m.recorded},       {"simulated", num(m.simulated)},
+                  {"replicate", num(m.replicate)}, {"residual", num(m.residual)}, {"relative", num(m.relative)},
+                  {"noise", m.noise},        {"noise_within_run", m.noise_within}, {"noise_replicate", m.noise_replicate},
+                  {"z", num(m.z)},           {"produced", m.measured},       {"significant", m.significant}});
+  j["mismatches"] = mm;
+  j["primary"] = d.primary;
+  j["z_critical"] = d.z_critical;
+  j["recording_sd_given"] = d.recording_sd_given;
+  j["accepted_effects"] = ordered_json::array();   // by design: see diagnosis/scalars.hpp, step 5
+  ordered_json cons = ordered_json::array(), rej = ordered_json::array();
+  for (const auto& c : d.candidates) {
+    ordered_json o = {{"effect", c.effect}, {"describe", c.describe}, {"magnitude", c.magnitude}, {"unit", c.unit},
+                      {"none", c.none},     {"probe", c.probe},       {"bounds", {c.lower, c.upper}}, {"screened", c.screened}};
+    if (c.screened) o["at_probe"] = map(c.at_probe);
+    if (c.consistent) {
+      o["needed"] = c.needed;
+      o["scale"] = c.scale;
+      o["predicted"] = map(c.predicted);
+      o["predicted_misfit"] = c.predicted_misfit;
+      if (c.checked) {
+        o["at_needed"] = map(c.at_needed);
+        o["checked_misfit"] = c.checked_misfit;
+      }
+      cons.push_back(o);
+    } else {
+      o["why"] = c.why;
+      rej.push_back(o);
+    }
+  }
+  j["consistent_effects"] = cons;
+  j["rejected_effects"] = rej;
+  j["fit_before"] = {{"misfit_chi2", d.base_misfit}};
+  j["conclusions"] = d.conclusions;
+  j["simulations"] = d.simulations;
+  j["seconds"] = d.seconds;
+  j["log"] = d.log;
+  return j.dump(2) + "\n";
+}
+
+std::string scalar_diagnosis_report_md(const ScalarRecording& rec, const ScalarDiagnosis& d) {
+  std::ostringstream m;
+  m << "# Diagnosis of a scalar recording: " << rec.name << "\n\n";
+  if (!rec.source.empty()) m << "Source: " << rec.source << ".\n\n";
+  m << "A scalar recording gives " << d.mismatches.size()
+    << " number(s) and no force trace or profiles, so this diagnosis cannot locate along the track or hold data out; it says "
+       "which candidates could explain the numbers and which cannot (diagnosis/scalars.hpp). "
+    << d.simulations << " simulation(s) (and the replicate), " << fmt("%.0f", d.seconds) << " s.\n\n";
+  m << "## What the numbers say\n\n";
+  for (const auto& c : d.conclusions) m << "- " << c << "\n";
+  m << "\n## Quantities\n\n| quantity | recorded | model | replicate (other bin) | model − recorded | noise (within run / replicate) | z | significant |\n"
+       "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& x : d.mismatches) {
+    const KeyInfo& k = info(x.key);
+    m << "| " << k.words << " | " << value_text(x.key, x.recorded) << " | " << value_text(x.key, x.simulated) << " | "
+      << value_text(x.key, x.replicate) << " | "
+      << (x.measured ? fmt("%+.1f %%", 100 * x.relative) : std::string("of kind")) << " | " << fmt(k.f, x.noise) << " " << k.unit
+      << " (" << fmt(k.f, x.noise_within) << " / " << fmt(k.f, x.noise_replicate) << ") | "
+      << (x.measured ? fmt("%.1f", x.z) : std::string("—")) << " | " << (x.significant ? "yes" : "no") << " |\n";
+  }
+  m << "\nSignificance: |z| > " << fmt("%.2f", d.z_critical) << " (two-sided, Bonferroni over the quantities)."
+    << (d.recording_sd_given ? "" : " The recording gives no scatter: the noise is the model's own only.") << "\n\n";
+  m << "## Candidates\n\n| effect | status | probe → " << (d.primary.empty() ? std::string("primary") : info(d.primary).words)
+    << " | magnitude that would match | predicted at it | checked at it | why not |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& c : d.candidates) {
+    std::string probe = "—", pred = "—", chk = "—";
+    if (c.screened && !d.primary.empty()) probe = c.magnitude + " = " + fmt("%.4g", c.probe) + ": " + value_text(d.primary, c.at_probe.at(d.primary));
+    if (c.consistent) {
+      pred.clear();
+      for (const auto& [k, v] : c.predicted) pred += (pred.empty() ? "" : "; ") + std::string(info(k).words) + " " + value_text(k, v);
+      if (c.checked) {
+        chk.clear();
+        for (const auto& [k, v] : c.at_needed) chk += (chk.empty() ? "" : "; ") + std::string(info(k).words) + " " + value_text(k, v);
+      }
+    }
+    m << "| " << c.effect << " (" << c.describe << ") | " << (c.consistent ? "consistent" : "ruled out") << " | " << probe << " | "
+      << (c.consistent ? c.magnitude + " = " + fmt("%.4g", c.needed) + " " + c.unit : std::string("—")) << " | " << pred << " | " << chk
+      << " | " << (c.consistent ? "" : c.why) << " |\n";
+  }
+  m << "\nNo effect is accepted (see the last point above).\n";
+  return m.str();
+}
+
+}  // namespace diagnosis

@@ -1,0 +1,209 @@
+// Scalar recordings (diagnosis/recording.hpp) and their diagnosis (diagnosis/scalars.hpp): the
+// paper's field numbers load, bad ones are refused with the key named, and the screen rules
+// candidates in or out by closed-form toy simulations, never accepting one.
+#include "diagnosis/recording.hpp"
+#include "diagnosis/scalars.hpp"
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+using namespace diagnosis;
+using Catch::Contains;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kRoot = TRENCH_SOURCE_DIR;
+
+struct Folder {
+  fs::path path;
+  explicit Folder(const std::string& tag) {
+    path = fs::temp_directory_path() / ("trench-scalars-" + std::to_string(::getpid()) + "-" + tag);
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Folder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  void put(const std::string& name, const std::string& text) const { std::ofstream(path / name) << text; }
+};
+
+const std::string kHead = "[recording]\nname = \"t\"\n[conditions]\ndepth_m = 0.18\nnominal_speed_mps = 1.39\n";
+
+std::string load_error(const std::string& toml, const std::string& extra_file = "") {
+  Folder f("bad");
+  f.put("recording.toml", toml);
+  if (!extra_file.empty()) f.put(extra_file, "x\n");
+  try {
+    load_scalar_recording(f.path);
+  } catch (const RecordingError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("scalar recording: the paper's field numbers load", "[diagnosis][scalars]") {
+  const fs::path dir = kRoot / "cases" / "field_paper";
+  REQUIRE(is_scalar_recording(dir));
+  const ScalarRecording r = load_scalar_recording(dir);
+  REQUIRE(r.quantities.size() == 3);
+  CHECK(r.quantities[0].key == "draft_force_N");
+  CHECK(r.quantities[0].value == Approx(1526.94));
+  CHECK(r.quantities[1].value == Approx(249.6));
+  CHECK(r.quantities[2].value == Approx(52.8));
+  CHECK_FALSE(r.quantities[0].sd);
+  CHECK(r.depth == Approx(0.18));
+  CHECK(r.lab.size() == 6);
+  // a full recording is not a scalar one, and the full loader refuses a scalar one by name
+  CHECK_FALSE(is_scalar_recording(kRoot / "cases" / "concealed" / "rec_08"));
+  CHECK_THROWS_WITH(load_recording(dir), Contains("a scalar recording"));
+}
+
+TEST_CASE("scalar recording: bad files are refused with the key named", "[diagnosis][scalars]") {
+  CHECK_THAT(load_error(kHead), Contains("missing table [scalars]"));
+  CHECK_THAT(load_error(kHead + "[scalars]\n"), Contains("at least one of"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_N = 1500\n"), Contains("unknown key 'draft_N'"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ntrench_width_mm = 0.2496\n"), Contains("in mm, not m"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_force_N = nan\n"), Contains("draft_force_N"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_force_N = -3\n"), Contains("draft force"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_force_N = 1500\n[scalars.sd]\nridge_height_mm = 3\n"),
+             Contains("unknown key 'ridge_height_mm'"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_force_N = 1500\n[scalars.sd]\ndraft_force_N = 0\n"),
+             Contains("standard deviation"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_force_N = 1500\n", "force.csv"), Contains("takes no force.csv"));
+  CHECK_THAT(load_error("[recording]\nname = \"t\"\n[conditions]\ndepth_m = 180\nnominal_speed_mps = 1.39\n[scalars]\ndraft_force_N = 1\n"),
+             Contains("depth_m"));
+  CHECK_THAT(load_error(kHead + "[scalars]\ndraft_force_N = 1500\n[noise]\nforce_N = 3\n"), Contains("unknown key or table 'noise'"));
+  // an sd that is given is read
+  Folder f("sd");
+  f.put("recording.toml", kHead + "[scalars]\ndraft_force_N = 1500\n[scalars.sd]\ndraft_force_N = 120\n");
+  const ScalarRecording r = load_scalar_recording(f.path);
+  REQUIRE(r.quantities.size() == 1);
+  REQUIRE(r.quantities[0].sd);
+  CHECK(*r.quantities[0].sd == Approx(120));
+}
+
+namespace {
+
+// A toy model: draft = 2000 N times the candidate's response, width produced only when a
+// magnitude opens the trench; every call counted.
+struct Toy {
+  int calls = 0;
+  ScalarSim operator()(const std::vector<EffectSetting>& s) {
+    ++calls;
+    double draft = 2000, width = NAN;
+    for (const auto& e : s) {
+      const double f = e.params.at("f");
+      if (e.name == "soft") draft = 2000 * f;                       // probe 0.5: 1000 N
+      if (e.name == "hard") draft = 2000 * (1 + 0.5 * (f - 1));      // probe 3: 4000 N
+      if (e.name == "invisible") draft = 2000 - 5 * (f - 1);         // 5 N per unit
+      if (e.name == "far") draft = 2000 - 200 * (f - 1);             // needs f = 3.5
+    }
+    ScalarSim r;
+    r.q["draft_force_N"] = {draft, 20.0, 300};
+    r.q["trench_width_mm"] = {width, NAN, 0};
+    return r;
+  }
+};
+
+CandidateSpec cand(const std::string& name, double probe, double lo, double hi) {
+  CandidateSpec c;
+  c.effect = name;
+  c.describe = name + " effect";
+  c.magnitude = "f";
+  c.none = 1;
+  c.probe = probe;
+  c.lower = lo;
+  c.upper = hi;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("scalar diagnosis: candidates ruled in and out, none accepted", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.depth = 0.18;
+  rec.nominal_speed = 1.39;
+  rec.quantities = {{"draft_force_N", 1500.0, std::nullopt}, {"trench_width_mm", 250.0, std::nullopt}};
+  Toy toy;
+  ScalarSim replicate;
+  replicate.q["draft_force_N"] = {2040, 20.0, 300};
+  replicate.q["trench_width_mm"] = {NAN, NAN, 0};
+  std::vector<CandidateSpec> cs = {cand("soft", 0.5, 0.1, 5), cand("hard", 3, 0.1, 5), cand("invisible", 3, 0.1, 5),
+                                   cand("far", 1.5, 0.5, 2), cand("placed", 2, 0.1, 5)};
+  cs.back().place = [](const Located&, std::map<std::string, double>&, double&) { return std::string("no draft region was located"); };
+  const ScalarDiagnosis d = diagnose_scalars(rec, [&](const std::vector<EffectSetting>& s) { return toy(s); }, replicate, cs);
+
+  // the noise: the replicate's difference (40 / sqrt 2) beats the within-run 20 N
+  REQUIRE(d.mismatches.size() == 2);
+  const ScalarMismatch& m = d.mismatches[0];
+  CHECK(m.noise == Approx(40 / std::sqrt(2.0)));
+  CHECK(m.noise_within == Approx(20));
+  CHECK(m.relative == Approx(500.0 / 1500.0));   // the model is 33 % high
+  CHECK(m.z == Approx(-500 / (40 / std::sqrt(2.0))));
+  CHECK(m.significant);
+  CHECK_FALSE(d.mismatches[1].measured);         // no trench in the model: a mismatch of kind
+  CHECK(d.mismatches[1].significant);
+  CHECK(d.primary == "draft_force_N");
+
+  auto find = [&](const std::string& n) -> const ScalarCandidate& {
+    for (const auto& c : d.candidates)
+      if (c.effect == n) return c;
+    FAIL("no candidate " << n);
+    return d.candidates.front();
+  };
+  const ScalarCandidate& soft = find("soft");
+  REQUIRE(soft.consistent);
+  CHECK(soft.needed == Approx(0.75));            // 2000 x 0.75 = 1500 N
+  CHECK(soft.predicted.at("draft_force_N") == Approx(1500));
+  REQUIRE(soft.checked);
+  CHECK(soft.at_needed.at("draft_force_N") == Approx(1500));
+  CHECK(soft.checked_misfit == Approx(0).margin(1e-9));
+  CHECK_THAT(find("hard").why, Contains("moves the draft force away"));
+  CHECK_THAT(find("invisible").why, Contains("within the noise"));
+  CHECK_THAT(find("far").why, Contains("outside its bounds"));
+  CHECK_THAT(find("placed").why, Contains("no draft region was located"));
+  CHECK_FALSE(find("placed").screened);
+  // base + 4 probes (not the refused placement) + 1 check
+  CHECK(d.simulations == 6);
+  CHECK(toy.calls == 6);
+
+  const nlohmann::json j = nlohmann::json::parse(scalar_diagnosis_json(rec, d));
+  CHECK(j["accepted_effects"].empty());
+  CHECK(j["consistent_effects"].size() == 1);
+  CHECK(j["rejected_effects"].size() == 4);
+  CHECK(j["mismatches"][1]["simulated"].is_null());
+  const std::string md = scalar_diagnosis_report_md(rec, d);
+  CHECK_THAT(md, Contains("Nothing is accepted"));
+  CHECK_THAT(md, Contains("33.3 % high"));
+  CHECK_THAT(md, Contains("not produced by the model"));
+}
+
+TEST_CASE("scalar diagnosis: numbers within the noise screen nothing", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"draft_force_N", 2010.0, 50.0}};
+  Toy toy;
+  ScalarSim replicate;
+  replicate.q["draft_force_N"] = {2000, 20.0, 300};
+  const ScalarDiagnosis d =
+      diagnose_scalars(rec, [&](const std::vector<EffectSetting>& s) { return toy(s); }, replicate, {cand("soft", 0.5, 0.1, 5)});
+  REQUIRE(d.mismatches.size() == 1);
+  CHECK(d.mismatches[0].noise == Approx(std::sqrt(20.0 * 20.0 + 50.0 * 50.0)));   // the recording's sd in quadrature
+  CHECK_FALSE(d.mismatches[0].significant);
+  CHECK(d.simulations == 1);
+  REQUIRE(d.candidates.size() == 1);
+  CHECK_FALSE(d.candidates[0].screened);
+  CHECK_THAT(d.candidates[0].why, Contains("nothing differs beyond the noise"));
+  CHECK(d.recording_sd_given);
+}
