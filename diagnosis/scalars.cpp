@@ -88,6 +88,7 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     mm.simulated = b.value;
     mm.replicate = value_of(replicate, q.key);
     mm.measured = std::isfinite(b.value);
+    mm.n = b.n;
     mm.noise_within = std::isfinite(b.se) ? b.se : 0.0;
     mm.noise_replicate = std::isfinite(mm.replicate) && mm.measured ? std::abs(b.value - mm.replicate) / std::sqrt(2.0) : 0.0;
     const double model = std::max(mm.noise_within, mm.noise_replicate);
@@ -97,7 +98,7 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     if (mm.measured) {
       mm.residual = q.value - b.value;
       mm.relative = -mm.residual / q.value;   // simulated relative to recorded: (sim - rec) / rec
-      mm.z = mm.noise > 0 ? mm.residual / mm.noise : kNaN;
+      mm.z = mm.noise > 0 ? mm.residual / mm.noise : kNaN;   // no noise estimate (one station, no replicate): unknown
       mm.significant = std::isfinite(mm.z) && std::abs(mm.z) > d.z_critical;
     } else {
       mm.residual = mm.relative = mm.z = kNaN;
@@ -110,10 +111,10 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
   // the primary quantity: the draft when recorded and produced, else the produced one with the largest |z|
   const ScalarMismatch* primary = nullptr;
   for (const auto& mm : d.mismatches)
-    if (mm.key == "draft_force_N" && mm.measured) primary = &mm;
+    if (mm.key == "draft_force_N" && mm.measured && std::isfinite(mm.z)) primary = &mm;
   if (!primary)
     for (const auto& mm : d.mismatches)
-      if (mm.measured && (!primary || std::abs(mm.z) > std::abs(primary->z))) primary = &mm;
+      if (mm.measured && std::isfinite(mm.z) && (!primary || std::abs(mm.z) > std::abs(primary->z))) primary = &mm;
   bool any_significant = false;
   for (const auto& mm : d.mismatches) any_significant = any_significant || mm.significant;
   if (primary) d.primary = primary->key;
@@ -172,7 +173,8 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     sc.needed = sc.none + sc.scale * (sc.probe - sc.none);
     if (!(sc.scale > 0)) {
       rule_out("it moves the " + std::string(info(primary->key).words) + " away from the recording (" + fmt("%+.4g", dp) + " " +
-               info(primary->key).unit + " at the probe; the recording lies " + fmt("%+.4g", primary->residual) + " from the model)");
+               info(primary->key).unit + " at the probe; the recording lies " + fmt("%+.4g", primary->residual) + " " +
+               info(primary->key).unit + " from the model)");
       continue;
     }
     if (sc.needed < sc.lower || sc.needed > sc.upper) {
@@ -215,6 +217,11 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     if (!mm.measured) {
       d.conclusions.push_back("The " + std::string(k.words) + " is not produced by the model (recorded " + value_text(mm.key, mm.recorded) +
                               "): a mismatch of kind, not of degree (for the width and ridge: no trench opened at any station).");
+    } else if (!std::isfinite(mm.z)) {
+      d.conclusions.push_back("The " + std::string(k.words) + " is " + fmt("%.1f", 100 * std::abs(mm.relative)) + " % " +
+                              (mm.relative > 0 ? "high" : "low") + " in the model (" + value_text(mm.key, mm.simulated) + " against " +
+                              value_text(mm.key, mm.recorded) + "), but its noise cannot be estimated (" + std::to_string(mm.n) +
+                              " sample(s) or station(s) in the model, none in the replicate): not tested, not used.");
     } else {
       d.conclusions.push_back(
           "The " + std::string(k.words) + " is " + fmt("%.1f", 100 * std::abs(mm.relative)) + " % " + (mm.relative > 0 ? "high" : "low") +
@@ -272,7 +279,8 @@ std::string scalar_diagnosis_json(const ScalarRecording& rec, const ScalarDiagno
     mm.push_back({{"quantity", m.key},       {"recorded", m.recorded},       {"simulated", num(m.simulated)},
                   {"replicate", num(m.replicate)}, {"residual", num(m.residual)}, {"relative", num(m.relative)},
                   {"noise", m.noise},        {"noise_within_run", m.noise_within}, {"noise_replicate", m.noise_replicate},
-                  {"z", num(m.z)},           {"produced", m.measured},       {"significant", m.significant}});
+                  {"z", num(m.z)},           {"produced", m.measured},       {"significant", m.significant},
+                  {"samples_or_stations", m.n}});
   j["mismatches"] = mm;
   j["primary"] = d.primary;
   j["z_critical"] = d.z_critical;
@@ -322,11 +330,13 @@ std::string scalar_diagnosis_report_md(const ScalarRecording& rec, const ScalarD
        "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& x : d.mismatches) {
     const KeyInfo& k = info(x.key);
-    m << "| " << k.words << " | " << value_text(x.key, x.recorded) << " | " << value_text(x.key, x.simulated) << " | "
+    const std::string n = x.key == "draft_force_N" ? " (" + std::to_string(x.n) + " samples)" : " (" + std::to_string(x.n) + " station(s))";
+    m << "| " << k.words << " | " << value_text(x.key, x.recorded) << " | " << value_text(x.key, x.simulated) << n << " | "
       << value_text(x.key, x.replicate) << " | "
       << (x.measured ? fmt("%+.1f %%", 100 * x.relative) : std::string("of kind")) << " | " << fmt(k.f, x.noise) << " " << k.unit
       << " (" << fmt(k.f, x.noise_within) << " / " << fmt(k.f, x.noise_replicate) << ") | "
-      << (x.measured ? fmt("%.1f", x.z) : std::string("—")) << " | " << (x.significant ? "yes" : "no") << " |\n";
+      << (x.measured && std::isfinite(x.z) ? fmt("%.1f", x.z) : std::string("—")) << " | "
+      << (x.significant ? "yes" : (x.measured && !std::isfinite(x.z) ? "not tested (no noise estimate)" : "no")) << " |\n";
   }
   m << "\nSignificance: |z| > " << fmt("%.2f", d.z_critical) << " (two-sided, Bonferroni over the quantities)."
     << (d.recording_sd_given ? "" : " The recording gives no scatter: the noise is the model's own only.") << "\n\n";

@@ -59,6 +59,7 @@ struct ScalarMismatch {
   double noise = 0, z = 0;                             // noise: see the top
   double noise_within = 0, noise_replicate = 0;        // its parts
   bool measured = false;                               // the base model produces it
+  int n = 0;                                           // samples (draft) or valid stations it is from
   bool significant = false;
 };
 

@@ -118,7 +118,7 @@ struct Toy {
 CandidateSpec cand(const std::string& name, double probe, double lo, double hi) {
   CandidateSpec c;
   c.effect = name;
-  c.describe = name + " effect";
+  c.describe = "toy effect";
   c.magnitude = "f";
   c.none = 1;
   c.probe = probe;
@@ -206,4 +206,26 @@ TEST_CASE("scalar diagnosis: numbers within the noise screen nothing", "[diagnos
   CHECK_FALSE(d.candidates[0].screened);
   CHECK_THAT(d.candidates[0].why, Contains("nothing differs beyond the noise"));
   CHECK(d.recording_sd_given);
+}
+
+TEST_CASE("scalar diagnosis: a quantity without a noise estimate is not tested", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"trench_width_mm", 80.0, std::nullopt}};
+  // the model opens the trench at one station only (no sd) and the replicate at none
+  auto sim = [](const std::vector<EffectSetting>&) {
+    ScalarSim r;
+    r.q["trench_width_mm"] = {18.1, NAN, 1};
+    return r;
+  };
+  ScalarSim replicate;
+  replicate.q["trench_width_mm"] = {NAN, NAN, 0};
+  const ScalarDiagnosis d = diagnose_scalars(rec, sim, replicate, {cand("soft", 0.5, 0.1, 5)});
+  REQUIRE(d.mismatches.size() == 1);
+  CHECK(d.mismatches[0].measured);
+  CHECK(std::isnan(d.mismatches[0].z));
+  CHECK_FALSE(d.mismatches[0].significant);
+  CHECK(d.primary.empty());
+  CHECK_THAT(d.conclusions[0], Contains("cannot be estimated"));
+  CHECK(d.simulations == 1);
 }
