@@ -171,14 +171,12 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     }
     sc.scale = primary->residual / dp;
     sc.needed = sc.none + sc.scale * (sc.probe - sc.none);
-    if (!(sc.scale > 0)) {
-      rule_out("it moves the " + std::string(info(primary->key).words) + " away from the recording (" + fmt("%+.4g", dp) + " " +
-               info(primary->key).unit + " at the probe; the recording lies " + fmt("%+.4g", primary->residual) + " " +
-               info(primary->key).unit + " from the model)");
-      continue;
-    }
+    sc.extrapolated = sc.scale < 0 || sc.scale > 1;
     if (sc.needed < sc.lower || sc.needed > sc.upper) {
-      rule_out("the magnitude that would match the " + std::string(info(primary->key).words) + ", " + c.magnitude + " = " +
+      const std::string away = sc.scale < 0 ? "it moves the " + std::string(info(primary->key).words) + " away from the recording at the probe (" +
+                                                  fmt("%+.4g", dp) + " " + info(primary->key).unit + "); "
+                                            : std::string();
+      rule_out(away + "the magnitude that would match the " + std::string(info(primary->key).words) + ", " + c.magnitude + " = " +
                fmt("%.4g", sc.needed) + ", lies outside its bounds [" + fmt("%.4g", sc.lower) + ", " + fmt("%.4g", sc.upper) + "]");
       continue;
     }
@@ -189,7 +187,8 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     sc.predicted_misfit = misfit(d.mismatches, sc.predicted);
     sc.consistent = true;
     d.log.push_back(c.effect + ": consistent: " + c.magnitude + " = " + fmt("%.4g", sc.needed) + " would match the " +
-                    info(primary->key).words + " (linear from the probe " + fmt("%.4g", sc.probe) + ")");
+                    info(primary->key).words + " (linear from the probe " + fmt("%.4g", sc.probe) +
+                    (sc.extrapolated ? ", extrapolated beyond it" : "") + ")");
     d.candidates.push_back(sc);
   }
 
@@ -294,6 +293,7 @@ std::string scalar_diagnosis_json(const ScalarRecording& rec, const ScalarDiagno
     if (c.consistent) {
       o["needed"] = c.needed;
       o["scale"] = c.scale;
+      o["extrapolated"] = c.extrapolated;
       o["predicted"] = map(c.predicted);
       o["predicted_misfit"] = c.predicted_misfit;
       if (c.checked) {
@@ -354,7 +354,7 @@ std::string scalar_diagnosis_report_md(const ScalarRecording& rec, const ScalarD
       }
     }
     m << "| " << c.effect << " (" << c.describe << ") | " << (c.consistent ? "consistent" : "ruled out") << " | " << probe << " | "
-      << (c.consistent ? c.magnitude + " = " + fmt("%.4g", c.needed) + " " + c.unit : std::string("—")) << " | " << pred << " | " << chk
+      << (c.consistent ? c.magnitude + " = " + fmt("%.4g", c.needed) + " " + c.unit + (c.extrapolated ? " (extrapolated)" : "") : std::string("—")) << " | " << pred << " | " << chk
       << " | " << (c.consistent ? "" : c.why) << " |\n";
   }
   m << "\nNo effect is accepted (see the last point above).\n";

@@ -19,8 +19,10 @@
 //     largest |z|) the linear scale a = r / d places the magnitude p = none + a (probe - none) at
 //     which it would match. Ruled out: a candidate whose place() refuses (a patch needs a located
 //     travel range, a scalar recording has none; the recorded speed needs a speed column), whose
-//     change is within the noise (|d| < noise: the data cannot see it), whose a <= 0 (it moves the
-//     primary quantity away), or whose p lies outside its bounds. Else consistent; the other
+//     change is within the noise (|d| < noise: the data cannot see it), or whose p lies outside
+//     its bounds (for a one-sided effect, e.g. adhesion >= 0, that is where one that moves the
+//     primary quantity away ends up). Else consistent (p beyond the probe or on the other side of
+//     "none" is marked extrapolated: the check below tests it); the other
 //     quantities' predicted change at p (linear) is reported, and whether each moves toward the
 //     recording.
 //  4. CHECK. The consistent candidates, best first (smallest standardised misfit over the measured
@@ -71,6 +73,7 @@ struct ScalarCandidate {
   std::map<std::string, double> at_probe;     // simulated at the probe (NaN: not produced)
   double scale = 0;                           // a on the primary quantity
   double needed = 0;                          // p, the magnitude that would match it (linear)
+  bool extrapolated = false;                  // p beyond the probe or on the other side of none
   std::map<std::string, double> predicted;    // each quantity at p (linear), NaN where unknown
   bool consistent = false;
   std::string why;                            // why ruled out ("" when consistent)

@@ -139,7 +139,7 @@ TEST_CASE("scalar diagnosis: candidates ruled in and out, none accepted", "[diag
   ScalarSim replicate;
   replicate.q["draft_force_N"] = {2040, 20.0, 300};
   replicate.q["trench_width_mm"] = {NAN, NAN, 0};
-  std::vector<CandidateSpec> cs = {cand("soft", 0.5, 0.1, 5), cand("hard", 3, 0.1, 5), cand("invisible", 3, 0.1, 5),
+  std::vector<CandidateSpec> cs = {cand("soft", 0.5, 0.1, 5), cand("hard", 3, 1, 5), cand("invisible", 3, 0.1, 5),
                                    cand("far", 1.5, 0.5, 2), cand("placed", 2, 0.1, 5)};
   cs.back().place = [](const Located&, std::map<std::string, double>&, double&) { return std::string("no draft region was located"); };
   const ScalarDiagnosis d = diagnose_scalars(rec, [&](const std::vector<EffectSetting>& s) { return toy(s); }, replicate, cs);
@@ -169,7 +169,10 @@ TEST_CASE("scalar diagnosis: candidates ruled in and out, none accepted", "[diag
   REQUIRE(soft.checked);
   CHECK(soft.at_needed.at("draft_force_N") == Approx(1500));
   CHECK(soft.checked_misfit == Approx(0).margin(1e-9));
+  CHECK_FALSE(soft.extrapolated);
+  // one-sided (bounds [1, 5]): matching would need 0.5, on the other side of "none"
   CHECK_THAT(find("hard").why, Contains("moves the draft force away"));
+  CHECK_THAT(find("hard").why, Contains("= 0.5, lies outside its bounds [1, 5]"));
   CHECK_THAT(find("invisible").why, Contains("within the noise"));
   CHECK_THAT(find("far").why, Contains("outside its bounds"));
   CHECK_THAT(find("placed").why, Contains("no draft region was located"));
@@ -228,4 +231,24 @@ TEST_CASE("scalar diagnosis: a quantity without a noise estimate is not tested",
   CHECK(d.primary.empty());
   CHECK_THAT(d.conclusions[0], Contains("cannot be estimated"));
   CHECK(d.simulations == 1);
+}
+
+TEST_CASE("scalar diagnosis: a magnitude on the other side of none is extrapolated and checked", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"draft_force_N", 1500.0, std::nullopt}};
+  Toy toy;
+  ScalarSim replicate;
+  replicate.q["draft_force_N"] = {2040, 20.0, 300};
+  // the stronger-soil model probed at 3 (4000 N): 1500 N needs f = 0.5, within [0.1, 5]
+  const ScalarDiagnosis d =
+      diagnose_scalars(rec, [&](const std::vector<EffectSetting>& s) { return toy(s); }, replicate, {cand("hard", 3, 0.1, 5)});
+  REQUIRE(d.candidates.size() == 1);
+  const ScalarCandidate& c = d.candidates[0];
+  REQUIRE(c.consistent);
+  CHECK(c.extrapolated);
+  CHECK(c.needed == Approx(0.5));
+  REQUIRE(c.checked);
+  CHECK(c.at_needed.at("draft_force_N") == Approx(1500));
+  CHECK(d.simulations == 3);
 }
