@@ -254,35 +254,47 @@ struct ConditionsFile {
   std::map<std::string, std::string> where;   // key -> "file:line:col: [table] key 'k'"
 };
 
-ConditionsFile read_conditions(const fs::path& path) {
+// recording.toml parsed, or a RecordingError naming the file (missing, unreadable, syntax).
+toml::table parse_recording_toml(const fs::path& path) {
   const std::string file = path.string();
   if (!fs::is_regular_file(path)) fail(file + ": missing (a recording folder needs recording.toml)");
-  toml::table root;
   try {
-    root = toml::parse_file(file);
+    return toml::parse_file(file);
   } catch (const toml::parse_error& e) {
     fail(src(file, e.source()) + ": TOML syntax error: " + std::string(e.description()));
   } catch (const std::exception& e) {
     fail(file + ": cannot read: " + e.what());
   }
-  ConditionsFile out;
-  Conditions& c = out.c;
-  auto table = [&](const char* name, bool required) -> const toml::table* {
-    const toml::node* n = root.get(name);
-    if (!n) {
-      if (required) fail(file + ": missing table [" + std::string(name) + "]");
-      return nullptr;
-    }
-    const toml::table* t = n->as_table();
-    if (!t) fail(src(file, n->source()) + ": '" + name + "' must be a table [" + name + "]");
-    return t;
-  };
+}
+
+// The table `name` of `in` (null when absent and not required).
+const toml::table* sub_table(const toml::table& in, const char* name, bool required, const std::string& file) {
+  const toml::node* n = in.get(name);
+  if (!n) {
+    if (required) fail(file + ": missing table [" + std::string(name) + "]");
+    return nullptr;
+  }
+  const toml::table* t = n->as_table();
+  if (!t) fail(src(file, n->source()) + ": '" + name + "' must be a table [" + name + "]");
+  return t;
+}
+
+// Refuses a top-level key or table not in `allowed`; `expected` says what is.
+void only_tables(const toml::table& root, const std::set<std::string>& allowed, const std::string& file, const std::string& expected) {
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
-    if (key != "recording" && key != "conditions" && key != "noise")
-      fail(src(file, k.source().begin.line ? k.source() : v.source()) + ": unknown key or table '" + key +
-           "' (expected [recording], [conditions], [noise])");
+    if (!allowed.count(key))
+      fail(src(file, k.source().begin.line ? k.source() : v.source()) + ": unknown key or table '" + key + "' (" + expected + ")");
   }
+}
+
+ConditionsFile read_conditions(const fs::path& path) {
+  const std::string file = path.string();
+  const toml::table root = parse_recording_toml(path);
+  ConditionsFile out;
+  Conditions& c = out.c;
+  auto table = [&](const char* name, bool required) { return sub_table(root, name, required, file); };
+  only_tables(root, {"recording", "conditions", "noise"}, file, "expected [recording], [conditions], [noise]");
   {
     Keys r(*table("recording", true), file, "recording");
     c.name = r.string("name", true);
@@ -643,31 +655,9 @@ ScalarRecording load_scalar_recording(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail(dir.string() + ": not a recording folder (no such directory)");
   const fs::path path = dir / "recording.toml";
   const std::string file = path.string();
-  if (!fs::is_regular_file(path)) fail(file + ": missing (a recording folder needs recording.toml)");
-  toml::table root;
-  try {
-    root = toml::parse_file(file);
-  } catch (const toml::parse_error& e) {
-    fail(src(file, e.source()) + ": TOML syntax error: " + std::string(e.description()));
-  } catch (const std::exception& e) {
-    fail(file + ": cannot read: " + e.what());
-  }
-  auto table = [&](const toml::table& in, const char* name, bool required) -> const toml::table* {
-    const toml::node* n = in.get(name);
-    if (!n) {
-      if (required) fail(file + ": missing table [" + std::string(name) + "]");
-      return nullptr;
-    }
-    const toml::table* t = n->as_table();
-    if (!t) fail(src(file, n->source()) + ": '" + name + "' must be a table [" + name + "]");
-    return t;
-  };
-  for (const auto& [k, v] : root) {
-    const std::string key(k.str());
-    if (key != "recording" && key != "conditions" && key != "scalars")
-      fail(src(file, k.source().begin.line ? k.source() : v.source()) + ": unknown key or table '" + key +
-           "' (a scalar recording has [recording], [conditions], [scalars])");
-  }
+  const toml::table root = parse_recording_toml(path);
+  auto table = [&](const toml::table& in, const char* name, bool required) { return sub_table(in, name, required, file); };
+  only_tables(root, {"recording", "conditions", "scalars"}, file, "a scalar recording has [recording], [conditions], [scalars]");
   ScalarRecording out;
   {
     Keys r(*table(root, "recording", true), file, "recording");
