@@ -237,8 +237,35 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
       ++consistent;
       names += (names.empty() ? "" : ", ") + c.effect + " (" + c.magnitude + " = " + fmt("%.3g", c.needed) + ")";
     }
+  int screened = 0, within_noise = 0;
+  for (const auto& c : d.candidates) {
+    screened += c.screened ? 1 : 0;
+    within_noise += c.screened && c.why.find("within the noise") != std::string::npos ? 1 : 0;
+  }
+  // the mismatches of kind: which probe runs produce the quantity the base model does not
+  for (const auto& mm : d.mismatches) {
+    if (mm.measured || screened == 0) continue;
+    std::string producers;
+    for (const auto& c : d.candidates) {
+      const auto it = c.at_probe.find(mm.key);
+      if (c.screened && it != c.at_probe.end() && std::isfinite(it->second))
+        producers += (producers.empty() ? "" : ", ") + c.effect + " (" + value_text(mm.key, it->second) + ")";
+    }
+    d.conclusions.push_back(producers.empty()
+                                ? "None of the " + std::to_string(screened) + " candidates' probe runs produces a " + info(mm.key).words +
+                                      " either: what is missing there is not among the candidates (or needs a larger magnitude, or the "
+                                      "set-up itself differs)."
+                                : "Probe runs that produce a " + std::string(info(mm.key).words) + ": " + producers + ".");
+  }
   if (!any_significant) {
     d.conclusions.push_back("Nothing differs beyond the noise: no candidate was screened.");
+  } else if (primary && !primary->significant) {
+    d.conclusions.push_back("The " + std::string(info(primary->key).words) + "'s difference is within the model's own noise, so it needs no "
+                            "candidate and cannot tell them apart" +
+                            (within_noise > 0 ? " (" + std::to_string(within_noise) + " of the " + std::to_string(screened) +
+                                                    " probes move it by less than that noise)"
+                                              : std::string()) +
+                            ".");
   } else if (consistent == 0) {
     d.conclusions.push_back("No candidate can explain the " + std::string(primary ? info(primary->key).words : "mismatch") +
                             " within its bounds: the missing physics is none of those screened (see the reasons).");

@@ -60,7 +60,7 @@ std::string plan_text(const std::string& validation_extra = "", const std::strin
 }  // namespace
 
 TEST_CASE("validate_committed_plans_load_with_their_variants", "[validate]") {
-  for (const auto& [name, variants] : {std::pair<const char*, std::size_t>{"field.toml", 5}, {"quick.toml", 3}}) {
+  for (const auto& [name, variants] : {std::pair<const char*, std::size_t>{"field.toml", 6}, {"quick.toml", 3}}) {
     const ValidationPlan p = load_validation_plan((kSrc / "cases/validation" / name).string());
     CHECK(p.variants.size() == variants);
     CHECK(p.aor_targets.size() == 3);

@@ -116,15 +116,7 @@ struct Toy {
 };
 
 CandidateSpec cand(const std::string& name, double probe, double lo, double hi) {
-  CandidateSpec c;
-  c.effect = name;
-  c.describe = "toy effect";
-  c.magnitude = "f";
-  c.none = 1;
-  c.probe = probe;
-  c.lower = lo;
-  c.upper = hi;
-  return c;
+  return CandidateSpec{name, "toy effect", "f", "", 1, probe, lo, hi, {}, {}, {}};
 }
 
 }  // namespace
@@ -190,6 +182,36 @@ TEST_CASE("scalar diagnosis: candidates ruled in and out, none accepted", "[diag
   CHECK_THAT(md, Contains("Nothing is accepted"));
   CHECK_THAT(md, Contains("33.3 % high"));
   CHECK_THAT(md, Contains("not produced by the model"));
+  CHECK_THAT(md, Contains("None of the 4 candidates' probe runs produces a trench width"));
+}
+
+TEST_CASE("scalar diagnosis: a draft within the noise and a trench only some probes open", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"draft_force_N", 1990.0, std::nullopt}, {"trench_width_mm", 250.0, std::nullopt}};
+  // the base opens no trench; the "soft" probe (f = 0.5) opens a 200 mm one
+  auto sim = [](const std::vector<EffectSetting>& s) {
+    ScalarSim r;
+    double draft = 2000, width = NAN;
+    for (const auto& e : s)
+      if (e.name == "soft") {
+        draft = 2000 * e.params.at("f");
+        width = 200;
+      }
+    r.q["draft_force_N"] = {draft, 20.0, 300};
+    r.q["trench_width_mm"] = {width, NAN, 0};
+    return r;
+  };
+  ScalarSim replicate;
+  replicate.q["draft_force_N"] = {2010, 20.0, 300};
+  replicate.q["trench_width_mm"] = {NAN, NAN, 0};
+  const ScalarDiagnosis d = diagnose_scalars(rec, sim, replicate, {cand("soft", 0.5, 0.1, 5)});
+  CHECK_FALSE(d.mismatches[0].significant);   // 10 N against 20 N of noise
+  CHECK(d.mismatches[1].significant);         // of kind
+  std::string all;
+  for (const auto& c : d.conclusions) all += c + "\n";
+  CHECK_THAT(all, Contains("Probe runs that produce a trench width: soft (200.0 mm)"));
+  CHECK_THAT(all, Contains("within the model's own noise"));
 }
 
 TEST_CASE("scalar diagnosis: numbers within the noise screen nothing", "[diagnosis][scalars]") {
