@@ -191,6 +191,16 @@ fs::path base_bin(const cases::TrenchCase& base, RunOutput& out) {
   return fs::absolute(bin_path);
 }
 
+// The candidates' options from the base case: tool depth, layer bottoms, bonds, --effects.
+diagnosis::CandidateOptions candidate_options(const cases::TrenchCase& base, const DiagnoseOptions& o) {
+  diagnosis::CandidateOptions copt;
+  copt.tool_depth = base.run.depth;
+  for (const auto& L : base.spec.layers) copt.layer_bottoms.push_back(L.bottom);
+  copt.only = o.effects;
+  copt.bonds = base.spec.form_bonds;
+  return copt;
+}
+
 // A scalar recording (diagnosis/scalars.hpp): the base model, its replicate on a bin of another
 // seed (always: with three numbers the noise has no other source), one probe per candidate and a
 // check of the best consistent ones.
@@ -215,11 +225,7 @@ int run_diagnose_scalars(const DiagnoseOptions& o) {
   build_bin(rs, rep_bin, "replicate");
   const diagnosis::ScalarSim replicate = run_from({}, rep_bin, "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")");
 
-  diagnosis::CandidateOptions copt;
-  copt.tool_depth = base.run.depth;
-  for (const auto& L : base.spec.layers) copt.layer_bottoms.push_back(L.bottom);
-  copt.only = o.effects;
-  copt.bonds = base.spec.form_bonds;
+  const diagnosis::CandidateOptions copt = candidate_options(base, o);
   diagnosis::Recording none;   // no trace: the candidates' placement sees nothing located and no speed column
   none.conditions.depth = rec.depth;
   none.conditions.nominal_speed = rec.nominal_speed;
@@ -281,11 +287,7 @@ int run_diagnose(const DiagnoseOptions& o) {
     replicate_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
   }
 
-  diagnosis::CandidateOptions copt;
-  copt.tool_depth = base.run.depth;
-  for (const auto& L : base.spec.layers) copt.layer_bottoms.push_back(L.bottom);
-  copt.only = o.effects;
-  copt.bonds = base.spec.form_bonds;
+  const diagnosis::CandidateOptions copt = candidate_options(base, o);
   std::vector<std::string> skipped;
   const auto candidates = diagnosis::default_candidates(rec, copt, &skipped);
   for (const auto& s : skipped) std::fprintf(stderr, "diagnose: warning: effect '%s' has no candidate entry, skipped\n", s.c_str());

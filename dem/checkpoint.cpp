@@ -63,7 +63,8 @@ struct Reader {
     if (n > buf.size()) throw CheckpointError(path + ": corrupt array length");
     need(n * sizeof(T));
     std::vector<T> v(n);
-    if (n) std::memcpy(v.data(), buf.data() + pos, n * sizeof(T));
+    // the element types are plain data laid out as written (Eigen vectors of doubles included)
+    if (n) std::memcpy(static_cast<void*>(v.data()), buf.data() + pos, n * sizeof(T));
     pos += n * sizeof(T);
     return v;
   }
