@@ -5,8 +5,6 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "apps/child_runs.hpp"
-#include "apps/run_output.hpp"
 
 namespace trench::apps {
 
@@ -34,11 +32,9 @@ std::vector<std::size_t> resolve_cached(const std::vector<PointJob>& jobs, const
       res[i].cached = true;
       std::fprintf(stderr, "calibrate: %s: %s = %.6g (cached, %s)\n", jobs[i].label.c_str(), plan.response.c_str(),
                    res[i].response, res[i].run_dir.c_str());
-    } else if (jobs[i].may_fail && fs::exists(dir / kNotFinished)) {
-      // a verification replicate that did not finish before: the same case, the same outcome
-      // (the DEM is deterministic), so it is not re-run; left out of its mean again
-      std::ifstream f(dir / kNotFinished);
-      std::getline(f, res[i].error);
+    } else if (const auto e = jobs[i].may_fail ? recorded_not_finished(dir) : std::nullopt) {
+      // a verification replicate that did not finish before: not re-run, left out of its mean again
+      res[i].error = *e;
       res[i].failed = true;
       res[i].cached = true;
       std::fprintf(stderr, "calibrate: %s did not finish before (cached, %s), left out of its mean: %s\n", jobs[i].label.c_str(),
@@ -65,8 +61,7 @@ fs::path prepare_run_dir(const PointJob& job, const fs::path& out_dir) {
 bool mark_not_finished(const PointJob& job, PointResult& res, const fs::path& dir) {
   if (!job.may_fail) return false;
   res.failed = true;
-  res.error = log_error_line(dir / "log.txt");
-  write_file_atomic(dir / kNotFinished, res.error + "\n");
+  res.error = record_not_finished(dir);
   std::fprintf(stderr, "calibrate: %s did not finish, left out of its mean: %s (%s)\n", job.label.c_str(), res.error.c_str(),
                (dir / "log.txt").c_str());
   return true;

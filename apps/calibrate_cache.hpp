@@ -1,19 +1,16 @@
 #pragma once
 // The run cache of `calibrate` (apps/cmd_calibrate.cpp): each DEM lab run of a calibration lives in
 // OUT/runs/<hash of its case text>/ (case.toml, log.txt, out/summary.json). A run with a summary
-// is done; a verification replicate that did not finish (may_fail) leaves not_finished.txt with
-// its error line beside its log, and is not re-run either (the same case gives the same outcome:
-// the DEM is deterministic for a seed and thread count). Everything else is run (again).
+// is done; a verification replicate that did not finish (may_fail) is marked as child_runs.hpp
+// describes (kNotFinished) and not re-run either. Everything else is run (again).
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "apps/calibrate.hpp"
+#include "apps/child_runs.hpp"   // kNotFinished
 
 namespace trench::apps {
-
-// Beside a run's log: the error of a verification replicate that did not finish.
-inline constexpr const char* kNotFinished = "not_finished.txt";
 
 // The response in a lab summary: `angle_deg`, or `shear_strength_kPa` at one normal stress
 // (plan.response_at). Throws std::runtime_error naming the file and the key when it is missing.

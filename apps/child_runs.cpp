@@ -1,11 +1,12 @@
 #include "apps/child_runs.hpp"
 
-#include <fstream>
+#include "apps/run_output.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fcntl.h>
+#include <fstream>
 #include <map>
 #include <numeric>
 #include <spawn.h>
@@ -24,6 +25,20 @@ std::string log_error_line(const fs::path& log) {
   std::ifstream f(log);
   for (std::string line; std::getline(f, line);)
     if (line.rfind("error: ", 0) == 0) e = line.substr(7);
+  return e;
+}
+
+std::string record_not_finished(const fs::path& dir) {
+  const std::string e = log_error_line(dir / "log.txt");
+  write_file_atomic(dir / kNotFinished, e + "\n");
+  return e;
+}
+
+std::optional<std::string> recorded_not_finished(const fs::path& dir) {
+  std::ifstream f(dir / kNotFinished);
+  if (!f) return std::nullopt;
+  std::string e;
+  std::getline(f, e);
   return e;
 }
 

@@ -35,7 +35,6 @@ struct Run {
   std::string error = {};  // then: why (the error line of its log)
 };
 
-
 std::string slug(const std::string& s) {
   std::string o;
   for (char c : s) o += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '-';
@@ -104,9 +103,8 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
     Run& r = runs[i];
     const std::string key = r.text + (r.pictures ? "\npictures" : "") + "\n" TRENCH_VERSION;
     r.dir = out / "runs" / (r.name + "-" + dem::fnv1a_hex(key).substr(0, 12));
-    if (r.may_fail && fs::exists(r.dir / "not_finished.txt")) {   // a lab run that did not finish before: not re-run
-      std::ifstream f(r.dir / "not_finished.txt");
-      std::getline(f, r.error);
+    if (const auto e = r.may_fail ? recorded_not_finished(r.dir) : std::nullopt) {   // did not finish before: not re-run
+      r.error = *e;
       ++cached;
       std::fprintf(stderr, "validate: %s: did not finish before (%s), left out\n", r.label.c_str(), r.error.c_str());
       continue;
@@ -136,8 +134,7 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   run_children(self_exe(), jobs, w, [&](std::size_t k, const ChildOutcome& o, const std::string& progress) {
     Run& r = runs[job_run[k]];
     if (!o.ok && r.may_fail) {
-      r.error = log_error_line(r.dir / "log.txt");
-      write_file_atomic(r.dir / "not_finished.txt", r.error + "\n");
+      r.error = record_not_finished(r.dir);
       std::fprintf(stderr, "validate: %s did not finish, left out of its mean: %s (%s) %s\n", r.label.c_str(), r.error.c_str(),
                    (r.dir / "log.txt").c_str(), progress.c_str());
       return;
