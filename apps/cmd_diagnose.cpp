@@ -191,6 +191,17 @@ fs::path base_bin(const cases::TrenchCase& base, RunOutput& out) {
   return fs::absolute(bin_path);
 }
 
+// The replicate's bin: the base case's on seed + kReplicateSeedOffset, built into
+// OUT/soil_bin_replicate.bin (absolute path); `label` names its run.
+fs::path replicate_bin(const cases::TrenchCase& base, RunOutput& out, std::string& label) {
+  dem::SoilBinSpec rs = base.spec;
+  rs.seed = base.spec.seed + kReplicateSeedOffset;
+  const fs::path path = fs::absolute(out.file("soil_bin_replicate.bin"));
+  build_bin(rs, path, "replicate");
+  label = "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")";
+  return path;
+}
+
 // The candidates' options from the base case: tool depth, layer bottoms, bonds, --effects.
 diagnosis::CandidateOptions candidate_options(const cases::TrenchCase& base, const DiagnoseOptions& o) {
   diagnosis::CandidateOptions copt;
@@ -219,11 +230,9 @@ int run_diagnose_scalars(const DiagnoseOptions& o) {
                   [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res) { r = scalar_sim(run, res, nominal); });
     return r;
   };
-  dem::SoilBinSpec rs = base.spec;
-  rs.seed = base.spec.seed + kReplicateSeedOffset;
-  const fs::path rep_bin = fs::absolute(out.file("soil_bin_replicate.bin"));
-  build_bin(rs, rep_bin, "replicate");
-  const diagnosis::ScalarSim replicate = run_from({}, rep_bin, "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")");
+  std::string label;
+  const fs::path rep_bin = replicate_bin(base, out, label);
+  const diagnosis::ScalarSim replicate = run_from({}, rep_bin, label);
 
   const diagnosis::CandidateOptions copt = candidate_options(base, o);
   diagnosis::Recording none;   // no trace: the candidates' placement sees nothing located and no speed column
@@ -279,11 +288,9 @@ int run_diagnose(const DiagnoseOptions& o) {
   double replicate_seconds = 0;
   if (o.replicate) {
     const auto r0 = std::chrono::steady_clock::now();
-    dem::SoilBinSpec rs = base.spec;
-    rs.seed = base.spec.seed + kReplicateSeedOffset;
-    const fs::path rep_bin = fs::absolute(out.file("soil_bin_replicate.bin"));
-    build_bin(rs, rep_bin, "replicate");
-    replicate = run_from({}, rep_bin, "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")");
+    std::string label;
+    const fs::path rep_bin = replicate_bin(base, out, label);
+    replicate = run_from({}, rep_bin, label);
     replicate_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
   }
 
