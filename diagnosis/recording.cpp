@@ -676,10 +676,15 @@ ScalarRecording load_scalar_recording(const fs::path& dir) {
     k.finish();
   }
   const toml::table& st = *table(root, "scalars", true);
-  const std::map<std::string, std::pair<double, std::string>> bound = {
-      {"draft_force_N", {limits::kMaxForce, "a draft force in (0, 1e6] N"}},
-      {"trench_width_mm", {5000.0, "a trench width in [1, 5000] mm (in mm, not m)"}},
-      {"ridge_height_mm", {2000.0, "a ridge height in (0, 2000] mm (in mm, not m)"}}};
+  struct Bound {
+    double lo, hi;
+    bool lo_open;   // (lo, hi] rather than [lo, hi]
+    const char* expected;
+  };
+  const std::map<std::string, Bound> bound = {
+      {"draft_force_N", {0.0, limits::kMaxForce, true, "a draft force in (0, 1e6] N"}},
+      {"trench_width_mm", {1.0, 5000.0, false, "a trench width in [1, 5000] mm (in mm, not m)"}},
+      {"ridge_height_mm", {0.0, 2000.0, true, "a ridge height in (0, 2000] mm (in mm, not m)"}}};
   Keys k(st, file, "scalars");
   const toml::table* sd = nullptr;
   if (st.get("sd")) {
@@ -691,9 +696,8 @@ ScalarRecording load_scalar_recording(const fs::path& dir) {
     ScalarQuantity q;
     q.key = key;
     q.value = k.number(key);
-    const double lo = key == "trench_width_mm" ? 1.0 : 0.0;
-    if (!(q.value > lo && q.value <= bound.at(key).first) && !(key == "trench_width_mm" && q.value == lo))
-      k.bad(key, bound.at(key).second);
+    const Bound& b = bound.at(key);
+    if (!((b.lo_open ? q.value > b.lo : q.value >= b.lo) && q.value <= b.hi)) k.bad(key, b.expected);
     out.quantities.push_back(q);
   }
   k.finish();
