@@ -350,7 +350,7 @@ std::string scalar_diagnosis_report_md(const ScalarRecording& rec, const ScalarD
   m << "A scalar recording gives " << d.mismatches.size()
     << " number(s) and no force trace or profiles, so this diagnosis cannot locate along the track or hold data out; it says "
        "which candidates could explain the numbers and which cannot (diagnosis/scalars.hpp). "
-    << d.simulations << " simulation(s) (and the replicate), " << fmt("%.0f", d.seconds) << " s.\n\n";
+    << d.simulations << " simulation(s), the replicate included, " << fmt("%.0f", d.seconds) << " s.\n\n";
   m << "## What the numbers say\n\n";
   for (const auto& c : d.conclusions) m << "- " << c << "\n";
   m << "\n## Quantities\n\n| quantity | recorded | model | replicate (other bin) | model − recorded | noise (within run / replicate) | z | significant |\n"
