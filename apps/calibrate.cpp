@@ -16,6 +16,7 @@
 #include "calibration/direct_search.hpp"
 #include "calibration/doe_report.hpp"
 #include "calibration/inverse.hpp"
+#include "calibration/refinement.hpp"
 #include "calibration/regression.hpp"
 #include "dem/hash.hpp"
 
@@ -112,7 +113,7 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   p.replicates = r.integer_in("replicates", p.replicates, 1, 20, "DEM runs per point, each a new packing");
   p.verify_replicates = r.integer_in("verify_replicates", p.replicates, 1, 50, "DEM runs per verification, each a new packing");
   p.refine_steps = r.integer_in("refine_steps", p.refine_steps, 0, 3, "bias-corrected re-solves after the verification");
-  p.confirm_replicates = r.integer_in("confirm_replicates", p.confirm_replicates, 0, 50, "0: no confirmation; else fresh runs of the best step");
+  p.confirm_replicates = r.integer_in("confirm_replicates", p.confirm_replicates, 0, 50, "0: no confirmation; else fresh runs at the pooled solution of all steps");
   p.workers = r.integer_in("workers", p.workers, 1, 256);
 
   auto read_factors = [&](const toml::array& arr, const std::string& where, std::vector<CalibrationFactor>& out) {
@@ -365,45 +366,6 @@ std::string layers_fragment(const CalibrationPlan& plan, const ordered_json& sol
   return f.str();
 }
 
-RefineStep next_model_target(const std::vector<RefinePoint>& path, double target) {
-  if (path.empty()) throw std::invalid_argument("next_model_target: no step measured yet");
-  RefineStep r;
-  const auto& last = path.back();
-  r.model_target = last.model_target + (target - last.mean);   // the bias correction
-  r.rule = "bias correction";
-  if (path.size() < 2) return r;
-  // weighted least squares (weights 1 / se^2; equal weights when a standard error is unknown)
-  bool known = true;
-  for (const auto& p : path) known = known && p.se > 0;
-  double sw = 0, mx = 0, my = 0;
-  for (const auto& p : path) {
-    const double w = known ? 1 / (p.se * p.se) : 1.0;
-    sw += w, mx += w * p.model_target, my += w * p.mean;
-  }
-  mx /= sw, my /= sw;
-  double sxx = 0, sxy = 0;
-  for (const auto& p : path) {
-    const double w = known ? 1 / (p.se * p.se) : 1.0;
-    sxx += w * (p.model_target - mx) * (p.model_target - mx), sxy += w * (p.model_target - mx) * (p.mean - my);
-  }
-  if (!(sxx > 0)) return r;
-  const double b = sxy / sxx;
-  r.slope = b;
-  r.slope_se = known ? std::sqrt(1 / sxx) : 0.0;
-  if (!(b >= 0.2 && b <= 5)) {
-    r.rule = "bias correction (the line's slope " + fmt(b) + " is outside [0.2, 5])";
-    return r;
-  }
-  if (r.slope_se > 0.25 * b) {
-    r.rule = "bias correction (the line's slope " + fmt(b) + " +- " + fmt(r.slope_se) + " is not known to 25 %)";
-    return r;
-  }
-  r.model_target = mx + (target - my) / b;
-  r.rule = "line through " + std::to_string(path.size()) + " steps (DEM = " + fmt(my) + " + " + fmt(b) + " (fit - " + fmt(mx) + "), slope +- " +
-           fmt(r.slope_se) + ")";
-  return r;
-}
-
 ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate,
                              const PictureFn& pictures) {
   fs::create_directories(out_dir);
@@ -527,7 +489,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       sol[t]["refinement"] = ordered_json::array();
     }
     // (model target, DEM mean) of every step so far, per target; step 0 is the first solution
-    std::vector<std::vector<RefinePoint>> path(T);
+    std::vector<std::vector<calibration::RefinePoint>> path(T);
     auto se_of = [](const ordered_json& sd, std::size_t n) { return sd.is_number() && n > 1 ? sd.get<double>() / std::sqrt(static_cast<double>(n)) : 0.0; };
     for (std::size_t t = 0; t < T; ++t)
       path[t].push_back({plan.targets[t].value, mean[t], se_of(sol[t]["verified_sd"], sol[t]["verified_runs"].size())});
@@ -536,7 +498,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       std::vector<double> model_target(T);
       std::vector<std::string> rule(T);
       for (std::size_t t = 0; t < T; ++t) {
-        const RefineStep rs = next_model_target(path[t], plan.targets[t].value);
+        const calibration::RefineStep rs = calibration::next_model_target(path[t], plan.targets[t].value);
         model_target[t] = rs.model_target;
         rule[t] = rs.rule;
         calibration::InverseOptions io;
@@ -584,22 +546,48 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     }
   }
 
-  // 3c. confirmation: of the first solution and the refinement steps, the one whose verification
-  // came closest to its target is run again with `confirm_replicates` fresh packings (replicate r
-  // of target t: seed base + 5000 + t + 10000 r); that mean is the calibration's verification, so
-  // the reported error is not the selected (optimistic) one.
+  // 3c. confirmation: the pooled solution of every step so far (the first solution and the
+  // refinement steps, none selected: calibration::pooled_model_targets), re-solved nearest the step
+  // whose model target is closest, and run with `confirm_replicates` fresh packings (replicate r of
+  // target t: seed base + 5000 + t + 10000 r); that mean is the calibration's verification.
   long long confirm_runs = 0;
   if (plan.confirm_replicates > 0) {
     std::vector<ordered_json> chosen(T);
-    std::vector<int> chosen_step(T, 0);
-    for (std::size_t t = 0; t < T; ++t) {
-      chosen[t] = sol[t].contains("unrefined") ? sol[t]["unrefined"] : sol[t];
-      if (sol[t].contains("refinement"))
-        for (const auto& st : sol[t]["refinement"])
-          if (std::abs(st["verification_error"].get<double>()) < std::abs(chosen[t]["verification_error"].get<double>())) {
-            chosen[t] = st;
-            chosen_step[t] = st["step"].get<int>();
+    std::vector<calibration::RefineStep> pooled;
+    {
+      auto se_of = [](const ordered_json& st) {
+        const std::size_t n = st["verified_runs"].size();
+        return st["verified_sd"].is_number() && n > 1 ? st["verified_sd"].get<double>() / std::sqrt(static_cast<double>(n)) : 0.0;
+      };
+      std::vector<std::vector<calibration::RefinePoint>> paths(T);
+      std::vector<std::vector<ordered_json>> steps(T);
+      std::vector<double> targets(T);
+      for (std::size_t t = 0; t < T; ++t) {
+        targets[t] = plan.targets[t].value;
+        const ordered_json first = sol[t].contains("unrefined") ? sol[t]["unrefined"] : sol[t];
+        paths[t].push_back({targets[t], first["verified"].get<double>(), se_of(first)});
+        steps[t].push_back(first);
+        if (sol[t].contains("refinement"))
+          for (const auto& st : sol[t]["refinement"]) {
+            paths[t].push_back({st["model_target"].get<double>(), st["verified"].get<double>(), se_of(st)});
+            steps[t].push_back(st);
           }
+      }
+      pooled = calibration::pooled_model_targets(paths, targets);
+      for (std::size_t t = 0; t < T; ++t) {
+        std::size_t near = 0;
+        for (std::size_t q = 1; q < paths[t].size(); ++q)
+          if (std::abs(paths[t][q].model_target - pooled[t].model_target) < std::abs(paths[t][near].model_target - pooled[t].model_target)) near = q;
+        Eigen::VectorXd anchor(k);
+        for (int q = 0; q < k; ++q) anchor[q] = steps[t][near]["coded"][static_cast<std::size_t>(q)].get<double>();
+        calibration::InverseOptions io;
+        io.anchor = anchor;
+        const Eigen::VectorXd x = calibration::inverse_solve(fit.model, pooled[t].model_target, io).closest.x;
+        const std::vector<double> v = natural_of(plan, x);
+        ordered_json nat;
+        for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
+        chosen[t] = {{"coded", std::vector<double>(x.data(), x.data() + x.size())}, {"settings", nat}, {"predicted", fit.model.predict(x)}};
+      }
     }
     const int RC = plan.confirm_replicates;
     std::vector<PointJob> cj;
@@ -621,9 +609,13 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       for (int r = 0; r < RC; ++r) tr.push_back(cr[static_cast<std::size_t>(r) * T + t]);
       const Verification vf = verification_of(tr, "confirmation of " + plan.targets[t].layer);
       const double err = (vf.mean - plan.targets[t].value) / plan.targets[t].value;
-      const ordered_json c = {{"selected_step", chosen_step[t]},
-                              {"selected_verified", chosen[t]["verified"]},
-                              {"selected_verification_error", chosen[t]["verification_error"]},
+      const ordered_json c = {{"model_target", pooled[t].model_target},
+                              {"rule", pooled[t].rule},
+                              {"slope", pooled[t].slope},
+                              {"slope_se", pooled[t].slope_se},
+                              {"coded", chosen[t]["coded"]},
+                              {"settings", chosen[t]["settings"]},
+                              {"predicted", chosen[t]["predicted"]},
                               {"verified", vf.mean},
                               {"verified_sd", vf.runs.size() > 1 ? ordered_json(vf.sd) : ordered_json(nullptr)},
                               {"verification_error", err},
@@ -833,14 +825,19 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     }
   }
   if (plan.confirm_replicates > 0) {
-    md << "\nConfirmation: of the first solution and the refinement steps, the one whose verification came closest to its target "
-          "is run again with " << plan.confirm_replicates << " fresh packings (seeds " << plan.base_seed << " + 5000 + t + 10000 r); "
-          "that mean is the calibration's verification (the table above), so the reported error is not the selected one, which is "
-          "optimistic.\n\n| layer | selected step | its verification | confirmation (mean ± sd) | error |\n|---|---|---|---|---|\n";
+    md << "\nConfirmation: every step above enters one pooled solution (none is selected, so none is favoured by its own "
+          "noise): the line DEM mean = a + b (fit's target) of the layer's own steps (weights 1 / se^2) when its slope lies in "
+          "[0.2, 5] and is known to 25 %, else the slope common to the layers (each with its own intercept) under the same test, "
+          "else slope 1, through the layer's weighted mean step, solved for the target; the fit is solved for that target nearest "
+          "the closest step and run with " << plan.confirm_replicates << " fresh packings (seeds " << plan.base_seed << " + 5000 + t + 10000 r). "
+          "That mean is the calibration's verification (the table above).\n\n"
+          "| layer | fit solved for | rule | settings | confirmation (mean ± sd) | error |\n|---|---|---|---|---|---|\n";
     for (const auto& x : sol) {
       const auto& c = x["confirmation"];
-      md << "| " << x["layer"].get<std::string>() << " | " << c["selected_step"].get<int>() << " | " << fmt(c["selected_verified"]) << " ("
-         << fmt(100 * c["selected_verification_error"].get<double>()) << " %) | " << fmt(c["verified"])
+      std::string set;
+      for (const auto& [key, val] : c["settings"].items()) set += (set.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+      md << "| " << x["layer"].get<std::string>() << " | " << fmt(c["model_target"]) << " | " << c["rule"].get<std::string>() << " | " << set
+         << " | " << fmt(c["verified"])
          << (c["verified_sd"].is_number() ? " ± " + fmt(c["verified_sd"].get<double>()) : std::string()) << " (" << c["verified_runs"].size()
          << " runs) | " << fmt(100 * c["verification_error"].get<double>()) << " % |\n";
       for (const auto& nf : c["runs_not_finished"])

@@ -19,9 +19,10 @@
 //                                # target on the line DEM = a + b (fit's target) through the steps so far
 //                                # (next_model_target), each nearest the previous solution and verified
 //                                # there; the last step's solution is the calibration (seeds base + 4000 + 10 s + t + 10000 r)
-//   confirm_replicates = 0       # > 0: of the first solution and the refinement steps, the one verified
-//                                # closest to its target is run again with this many fresh packings (seeds
-//                                # base + 5000 + t + 10000 r); that mean is the calibration's verification
+//   confirm_replicates = 0       # > 0: the pooled solution of the first solution and every refinement step
+//                                # (calibration::pooled_model_targets, none selected) is run with this many
+//                                # fresh packings (seeds base + 5000 + t + 10000 r); that mean is the
+//                                # calibration's verification
 //   verify_replicates = 1        # DEM runs per verification (default: replicates); replicate r of
 //                                # a verification keeps its seed whatever the count, so raising it reuses the cache
 //   workers = 2                  # DEM runs at once (each on one thread)
@@ -75,7 +76,7 @@ struct CalibrationPlan {
   std::string response_at;   // shear: the normal stress (kPa, as `lab shear` keys it) whose peak is the response
   int centre_points = 3, workers = 1, replicates = 1, verify_replicates = 1;
   int refine_steps = 0;      // bias-corrected re-solves after the verification (see run_calibration)
-  int confirm_replicates = 0;   // > 0: the best verified step run again with fresh packings (the calibration's verification)
+  int confirm_replicates = 0;   // > 0: the pooled solution of all steps run with fresh packings (the calibration's verification)
   long long base_seed = 1;   // the base case's [lab] seed
   std::vector<CalibrationFactor> factors;
   std::vector<CalibrationTarget> targets;
@@ -166,24 +167,6 @@ Verification verification_of(const std::vector<PointResult>& rs, const std::stri
 /// Throws std::runtime_error when no run of a screen row finished.
 nlohmann::ordered_json run_screen_and_ascent(const CalibrationPlan& plan, const std::filesystem::path& out_dir,
                                              const Evaluator& evaluate, std::ostream& md);
-
-/// The refinement's next model target (what the fit is solved for) from the steps so far, each
-/// (model target, DEM mean, its standard error) with step 0 = (target, DEM at the first
-/// solution). One step: the bias correction, last model target + (target - last DEM mean). Two or
-/// more: the weighted least-squares line DEM = a + b (model target) through all of them (weights
-/// 1 / se^2), solved for the target, when its slope b lies in [0.2, 5] and is known to 25 % (the
-/// DEM's response to the fit's target along the path: a bias correction alone oscillates when b is
-/// far from 1, and a slope from steps closer together than the noise would throw the next step
-/// far); else the bias correction. `rule` says which.
-struct RefinePoint {
-  double model_target = 0, mean = 0, se = 0;   // se 0: unknown (equal weights, slope taken as exact)
-};
-struct RefineStep {
-  double model_target = 0;
-  double slope = 1, slope_se = 0;
-  std::string rule;
-};
-RefineStep next_model_target(const std::vector<RefinePoint>& path, double target);
 
 /// The calibrated layers as a trench case fragment: one [[soil_bin.layers]] per target (name,
 /// the paper's depths, the layer_parameters values, the calibrated settings), written by the

@@ -252,7 +252,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
             add(track("refinement step " + std::to_string(q + 1) + (q + 1 == ns && !confirmed ? " (the calibration)" : ""),
                       step_colours[std::min<std::size_t>(q + 1, 3)]),
                 x - 0.3 + dx * static_cast<double>(q + 1), s["refinement"][q], target);
-          if (confirmed) add(track("confirmation of the best step (the calibration)", kRed), x + 0.15, s["confirmation"], target);
+          if (confirmed) add(track("confirmation at the pooled solution (the calibration)", kRed), x + 0.15, s["confirmation"], target);
         } else {
           if (s.contains("confirmation")) add(track("confirmation (the calibration)", kRed), x + 0.15, s["confirmation"], target);
           else add(track("response surface (the calibration)", kBlue), x - 0.1, s, target);

@@ -142,7 +142,7 @@ ValidationPlan load_validation_plan(const std::string& path) {
   if (!listed) r.fail("verify_stress_kPa", "one of normal_stress_kPa");
   if (r.has("shear_speed")) p.shear_speed = r.positive("shear_speed");
   p.lab_replicates = r.integer_in("lab_replicates", p.lab_replicates, 1, 20, "runs per lab test, new packings");
-  p.verify_replicates = r.integer_in("verify_replicates", p.lab_replicates, 1, 50, "runs per lab verification, new packings");
+  p.verify_replicates = r.integer_in("verify_replicates", p.lab_replicates, 1, 200, "runs per lab verification, new packings");
   p.workers = r.integer_in("workers", p.workers, 1, 256);
   p.field_bound = r.positive("field_bound", p.field_bound);
   p.lab_bound = r.positive("lab_bound", p.lab_bound);
@@ -277,9 +277,9 @@ std::string lab_run_text(const ValidationPlan& plan, const std::string& test, co
   L.insert_or_assign("particle_diameter_std", ts.sd());
   L.insert_or_assign("truncation", ts.truncation);
   L.insert_or_assign("threads", 1);
-  if (replicate > 0) {
+  {
     const long long seed = L["seed"].value_or(1LL);
-    L.insert_or_assign("seed", seed + 5000 + 10000LL * replicate);
+    L.insert_or_assign("seed", seed + kLabSeedOffset + 10000LL * replicate);
   }
 
   // the layer: its paper base and its parameters

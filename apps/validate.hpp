@@ -70,11 +70,17 @@ ValidationPlan load_validation_plan(const std::string& path);
 /// Checked: it must load as a trench case (CaseError naming the plan and the variant otherwise).
 std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant* variant);
 
+/// The offset of validate's lab seeds within each block of 10000 (see lab_run_text).
+inline constexpr long long kLabSeedOffset = 8000;
+
 /// The lab case text for layer `layer` (index, top-down) of the trench case `trench_text`: the
 /// lab base case of `test` ("aor" or "shear") with the trench's particle sizes (lengths of the
 /// cylinder or box scaled by the ratio of mean diameters), the layer's parameters as [lab.soil],
 /// bonds on in the shear box only when the trench forms bonds, and (shear) the plan's stresses.
-/// `replicate` r > 0 replaces the lab case's seed s by s + 5000 + 10000 r (a new packing).
+/// Replicate r replaces the lab case's seed s by s + kLabSeedOffset + 10000 r: new packings, and
+/// none of calibrate's (its seeds lie at offsets 0 to 7999 within each block of 10000: design,
+/// verification, direct route, refinement, confirmation, screen, ascent), so this re-run of the
+/// lab tests is independent of the calibration's own verifications.
 /// `verification` (shear): only verify_stress_kPa, at the lab case's own shear speed (the
 /// conditions the calibration verified in), instead of the plan's stresses and speed.
 std::string lab_run_text(const ValidationPlan& plan, const std::string& test, const std::string& trench_text,

@@ -10,6 +10,7 @@ add_library(trench_calibration STATIC
   regression.cpp
   screening.cpp
   inverse.cpp
+  refinement.cpp
   direct_search.cpp
   doe_report.cpp)
 target_include_directories(trench_calibration PUBLIC ${PROJECT_SOURCE_DIR})

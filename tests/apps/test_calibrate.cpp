@@ -16,6 +16,7 @@
 #include "apps/calibrate.hpp"
 #include "apps/calibrate_cache.hpp"
 #include "apps/case_reader.hpp"
+#include "apps/validate.hpp"
 #include "tests/apps/calibration_test_plans.hpp"
 #include "calibration/designs.hpp"
 
@@ -253,6 +254,7 @@ TEST_CASE("calibrate_refinement_removes_a_bias_the_fit_cannot_see", "[calibratio
     return out;
   });
   CHECK(seeds.back() == plan.base_seed + 4000 + 10 + 1 + 10000);   // refinement step 1, target 2, replicate 2
+  for (long long s : seeds) CHECK((s - plan.base_seed) % 10000 < trench::apps::kLabSeedOffset);   // validate's lab seeds are apart
   for (const auto& s : j["solutions"]) {
     const double target = s["target"].get<double>();
     CHECK(s["unrefined"]["verification_error"].get<double>() == Approx(0.6 / target).epsilon(1e-6));
@@ -339,10 +341,11 @@ TEST_CASE("calibrate_layer_parameters_are_set_in_each_layers_runs_and_the_refine
   CHECK_THAT(err("x = 1\n"), Catch::Contains("[layers.<name>]"));
 }
 
-TEST_CASE("calibrate_confirmation_reruns_the_best_step_and_reports_its_fresh_mean", "[calibration][apps]") {
-  // The "DEM" reads 0.6 high at the solutions (step 0 misses, step 1 hits) and, in the confirmation
-  // runs, 0.1 higher still: the best step (1) is confirmed, and the calibration's error is the
-  // confirmation's (0.1), not the selected step's (0).
+TEST_CASE("calibrate_confirmation_runs_the_pooled_solution_and_reports_its_fresh_mean", "[calibration][apps]") {
+  // The "DEM" reads 0.6 high at the solutions (step 0 misses by 0.6, step 1 hits) and, in the
+  // confirmation runs, 0.1 higher still. The pooled line of steps 0 and 1 (no noise: standard
+  // errors unknown, slope taken as exact) has slope 1 and gives the same model target as step 1;
+  // the calibration's error is the confirmation's (0.1), not step 1's (0).
   Dir d;
   const CalibrationPlan plan =
       trench::apps::load_calibration_plan(d.plan(kFactors, "refine_steps = 1\nconfirm_replicates = 2\n").string());
@@ -362,18 +365,20 @@ TEST_CASE("calibrate_confirmation_reruns_the_best_step_and_reports_its_fresh_mea
   });
   REQUIRE(seeds.size() == 4);
   CHECK(seeds.back() == plan.base_seed + 5000 + 1 + 10000);   // target 2, replicate 2
+  for (long long s : seeds) CHECK((s - plan.base_seed) % 10000 < trench::apps::kLabSeedOffset);
   for (const auto& s : j["solutions"]) {
     const double target = s["target"].get<double>();
     REQUIRE(s.contains("confirmation"));
-    CHECK(s["confirmation"]["selected_step"].get<int>() == 1);
-    CHECK(std::abs(s["confirmation"]["selected_verification_error"].get<double>()) < 1e-6);
+    CHECK(s["confirmation"]["model_target"].get<double>() == Approx(target - 0.6).epsilon(1e-9));
+    CHECK_THAT(s["confirmation"]["rule"].get<std::string>(), Catch::Contains("pooled: the line of this layer's 2 steps"));
     CHECK(s["verification_error"].get<double>() == Approx(0.1 / target).epsilon(1e-6));
-    CHECK(s["settings"] == s["refinement"][0]["settings"]);
+    CHECK(s["predicted"].get<double>() == Approx(target - 0.6).epsilon(1e-6));
+    CHECK(s["settings"] == s["confirmation"]["settings"]);
   }
   std::ifstream f(d.p / "out" / "REPORT.md");
   std::stringstream ss;
   ss << f.rdbuf();
-  CHECK_THAT(ss.str(), Catch::Contains("Confirmation: of the first solution"));
+  CHECK_THAT(ss.str(), Catch::Contains("every step above enters one pooled solution"));
 }
 
 TEST_CASE("calibrate_refinement_fits_a_line_when_the_dem_responds_more_strongly_than_the_fit", "[calibration][apps]") {
@@ -401,31 +406,6 @@ TEST_CASE("calibrate_refinement_fits_a_line_when_the_dem_responds_more_strongly_
     CHECK_THAT(s["refinement"][1]["rule"].get<std::string>(), Catch::Contains("line through 2 steps"));
     CHECK(std::abs(s["verification_error"].get<double>()) < 1e-6);
   }
-}
-
-TEST_CASE("calibrate_next_model_target_bias_line_and_fallback", "[calibration][apps]") {
-  using trench::apps::next_model_target;
-  CHECK_THROWS_AS(next_model_target({}, 10), std::invalid_argument);
-  auto r = next_model_target({{10, 12, 0.5}}, 10);   // one step: bias correction
-  CHECK(r.model_target == Approx(8));
-  CHECK(r.rule == "bias correction");
-  r = next_model_target({{10, 12, 0.1}, {8, 9, 0.1}}, 10);   // slope 1.5 through (10, 12), (8, 9), known to 0.07
-  CHECK(r.slope == Approx(1.5));
-  CHECK(r.slope_se == Approx(std::sqrt(0.02) / 2));
-  CHECK(r.model_target == Approx(8 + 1.0 / 1.5));
-  CHECK_THAT(r.rule, Catch::Contains("line through 2 steps"));
-  // the same means with standard errors of 1: the slope is 1.5 +- 0.7, not known to 25 %
-  r = next_model_target({{10, 12, 1.0}, {8, 9, 1.0}}, 10);
-  CHECK(r.model_target == Approx(8 + (10 - 9)));
-  CHECK_THAT(r.rule, Catch::Contains("not known to 25 %"));
-  r = next_model_target({{10, 12, 0.1}, {8, 14, 0.1}}, 10);   // a negative slope: bias correction from the last step
-  CHECK(r.model_target == Approx(8 + (10 - 14)));
-  CHECK_THAT(r.rule, Catch::Contains("outside [0.2, 5]"));
-  r = next_model_target({{10, 12, 0.1}, {10, 11, 0.1}}, 10);   // no spread in the fit's target: bias correction
-  CHECK(r.model_target == Approx(10 + (10 - 11)));
-  // weights: the precise points decide the line, an imprecise outlier hardly moves it
-  r = next_model_target({{10, 12, 0.1}, {8, 9, 0.1}, {9, 20, 10.0}}, 10);
-  CHECK(r.slope == Approx(1.5).epsilon(0.02));
 }
 
 TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {

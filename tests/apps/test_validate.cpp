@@ -292,10 +292,12 @@ TEST_CASE("validate_comparison_and_checks_against_the_bounds", "[validate]") {
 TEST_CASE("validate_lab_replicates_are_new_packings_and_their_mean_is_compared", "[validate]") {
   const ValidationPlan p = load_validation_plan((kSrc / "cases/validation/field.toml").string());
   CHECK(p.lab_replicates == 3);
-  CHECK(p.verify_replicates == 32);
+  CHECK(p.verify_replicates == 48);
   const std::string trench = trench_run_text(p, nullptr);
   const long long s0 = toml::parse(lab_run_text(p, "aor", trench, 0, 0)).at_path("lab.seed").value_or(-1LL);
-  CHECK(toml::parse(lab_run_text(p, "aor", trench, 0, 2)).at_path("lab.seed").value_or(-1LL) == s0 + 5000 + 20000);
+  CHECK(s0 == 1 + trench::apps::kLabSeedOffset);   // the lab case's seed 1, moved off calibrate's seeds
+  CHECK(toml::parse(lab_run_text(p, "aor", trench, 0, 2)).at_path("lab.seed").value_or(-1LL) == s0 + 20000);
+  CHECK(toml::parse(lab_run_text(p, "shear", trench, 0, 31, true)).at_path("lab.seed").value_or(-1LL) == s0 + 310000);
   const std::vector<json> aor = {{{"angle_deg", 27.0}}, {{"angle_deg", 29.0}}, {{"angle_deg", 31.0}}};
   const json a = mean_lab_summary(aor, "aor", 100);
   CHECK(a["angle_deg"].get<double>() == Approx(29.0));
