@@ -642,7 +642,8 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
   m << "## Lab verifications with the trench's own parameters and particle size (bound " << fmt("%.0f %%", 100 * lb) << ")\n\n";
   if (v.contains("lab_conditions")) {
     const auto& lc = v["lab_conditions"];
-    m << "Each verification is the mean of " << lc["verify_replicates"].get<int>() << " run(s), each a new packing; the shear "
+    m << "Each verification is the mean of " << lc["verify_replicates"].get<int>() << " run(s), each a new packing and none of the calibration's (seeds at offset " << kLabSeedOffset
+      << " of each 10000); the shear "
       << "strength at " << fmt("%g", lc["verify_stress_kPa"].get<double>()) << " kPa is measured at "
       << lc["verification_shear_speed"].get<std::string>() << " shear speed, one normal stress per specimen, as the calibration "
       << "verified it. The Mohr–Coulomb lines below come from separate specimens ("
