@@ -58,6 +58,20 @@ std::string fmt(double v) {
   return b;
 }
 
+// {key: natural value} of the plan's factors, in their order.
+ordered_json settings_json(const CalibrationPlan& plan, const std::vector<double>& v) {
+  ordered_json nat;
+  for (std::size_t j = 0; j < plan.factors.size(); ++j) nat[plan.factors[j].key] = v.at(j);
+  return nat;
+}
+
+// "key = value, ..." of a settings object, for the report's tables.
+std::string settings_text(const ordered_json& settings) {
+  std::string st;
+  for (const auto& [key, val] : settings.items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+  return st;
+}
+
 std::vector<double> natural_of(const CalibrationPlan& plan, const Eigen::VectorXd& coded) {
   std::vector<double> v;
   for (std::size_t j = 0; j < plan.factors.size(); ++j)
@@ -458,9 +472,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
     s["reachable_in_box"] = ir.reachable();
     s["solutions_found"] = ir.solutions.size();
     s["coded"] = std::vector<double>(ir.closest.x.data(), ir.closest.x.data() + ir.closest.x.size());
-    ordered_json nat;
-    for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
-    s["settings"] = nat;
+    s["settings"] = settings_json(plan, v);
     s["predicted"] = ir.closest.predicted;
     s["verified"] = verified;
     s["verification_error"] = err;
@@ -476,23 +488,26 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   // previous solution, and verifies there (replicate r of target t: seed base + 4000 + 10 s + t +
   // 10000 r). The last step is the calibration; every step is kept in the report.
   long long refine_runs = 0;
+  // (model target, DEM mean, its se) and the coded solution of every step, per target; step 0 is
+  // the first solution. The refinement extends them; the confirmation pools them.
+  std::vector<std::vector<calibration::RefinePoint>> path(T);
+  std::vector<std::vector<Eigen::VectorXd>> step_x(T);
+  for (std::size_t t = 0; t < T; ++t) {
+    const std::size_t nr = sol[t]["verified_runs"].size();
+    const double se = sol[t]["verified_sd"].is_number() && nr > 1 ? sol[t]["verified_sd"].get<double>() / std::sqrt(static_cast<double>(nr)) : 0.0;
+    path[t].push_back({plan.targets[t].value, sol[t]["verified"].get<double>(), se});
+    step_x[t].push_back(inv[t].closest.x);
+  }
   if (plan.refine_steps > 0) {
     std::vector<Eigen::VectorXd> x(T);
-    std::vector<double> mean(T);
     for (std::size_t t = 0; t < T; ++t) {
       x[t] = inv[t].closest.x;
-      mean[t] = sol[t]["verified"].get<double>();
       sol[t]["unrefined"] = {{"coded", sol[t]["coded"]}, {"settings", sol[t]["settings"]}, {"predicted", sol[t]["predicted"]},
                              {"verified", sol[t]["verified"]}, {"verification_error", sol[t]["verification_error"]},
                              {"verified_sd", sol[t]["verified_sd"]}, {"verified_runs", sol[t]["verified_runs"]},
                              {"runs_not_finished", sol[t]["runs_not_finished"]}};
       sol[t]["refinement"] = ordered_json::array();
     }
-    // (model target, DEM mean) of every step so far, per target; step 0 is the first solution
-    std::vector<std::vector<calibration::RefinePoint>> path(T);
-    auto se_of = [](const ordered_json& sd, std::size_t n) { return sd.is_number() && n > 1 ? sd.get<double>() / std::sqrt(static_cast<double>(n)) : 0.0; };
-    for (std::size_t t = 0; t < T; ++t)
-      path[t].push_back({plan.targets[t].value, mean[t], se_of(sol[t]["verified_sd"], sol[t]["verified_runs"].size())});
     for (int step = 1; step <= plan.refine_steps; ++step) {
       std::vector<PointJob> rj;
       std::vector<double> model_target(T);
@@ -520,12 +535,10 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
         std::vector<PointResult> tr;
         for (int r = 0; r < RV; ++r) tr.push_back(rr[static_cast<std::size_t>(r) * T + t]);
         const Verification vf = verification_of(tr, "refinement " + std::to_string(step) + " of " + plan.targets[t].layer);
-        mean[t] = vf.mean;
-        const std::vector<double> v = natural_of(plan, x[t]);
-        ordered_json nat;
-        for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
+        const ordered_json nat = settings_json(plan, natural_of(plan, x[t]));
         const double err = (vf.mean - plan.targets[t].value) / plan.targets[t].value;
         path[t].push_back({model_target[t], vf.mean, vf.runs.size() > 1 ? vf.sd / std::sqrt(static_cast<double>(vf.runs.size())) : 0.0});
+        step_x[t].push_back(x[t]);
         ordered_json st = {{"step", step},
                            {"model_target", model_target[t]},
                            {"rule", rule[t]},
@@ -552,53 +565,23 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   // target t: seed base + 5000 + t + 10000 r); that mean is the calibration's verification.
   long long confirm_runs = 0;
   if (plan.confirm_replicates > 0) {
-    std::vector<ordered_json> chosen(T);
-    std::vector<calibration::RefineStep> pooled;
-    {
-      auto se_of = [](const ordered_json& st) {
-        const std::size_t n = st["verified_runs"].size();
-        return st["verified_sd"].is_number() && n > 1 ? st["verified_sd"].get<double>() / std::sqrt(static_cast<double>(n)) : 0.0;
-      };
-      std::vector<std::vector<calibration::RefinePoint>> paths(T);
-      std::vector<std::vector<ordered_json>> steps(T);
-      std::vector<double> targets(T);
-      for (std::size_t t = 0; t < T; ++t) {
-        targets[t] = plan.targets[t].value;
-        const ordered_json first = sol[t].contains("unrefined") ? sol[t]["unrefined"] : sol[t];
-        paths[t].push_back({targets[t], first["verified"].get<double>(), se_of(first)});
-        steps[t].push_back(first);
-        if (sol[t].contains("refinement"))
-          for (const auto& st : sol[t]["refinement"]) {
-            paths[t].push_back({st["model_target"].get<double>(), st["verified"].get<double>(), se_of(st)});
-            steps[t].push_back(st);
-          }
-      }
-      pooled = calibration::pooled_model_targets(paths, targets);
-      for (std::size_t t = 0; t < T; ++t) {
-        std::size_t near = 0;
-        for (std::size_t q = 1; q < paths[t].size(); ++q)
-          if (std::abs(paths[t][q].model_target - pooled[t].model_target) < std::abs(paths[t][near].model_target - pooled[t].model_target)) near = q;
-        Eigen::VectorXd anchor(k);
-        for (int q = 0; q < k; ++q) anchor[q] = steps[t][near]["coded"][static_cast<std::size_t>(q)].get<double>();
-        calibration::InverseOptions io;
-        io.anchor = anchor;
-        const Eigen::VectorXd x = calibration::inverse_solve(fit.model, pooled[t].model_target, io).closest.x;
-        const std::vector<double> v = natural_of(plan, x);
-        ordered_json nat;
-        for (int j = 0; j < k; ++j) nat[plan.factors[static_cast<std::size_t>(j)].key] = v[static_cast<std::size_t>(j)];
-        chosen[t] = {{"coded", std::vector<double>(x.data(), x.data() + x.size())}, {"settings", nat}, {"predicted", fit.model.predict(x)}};
-      }
+    std::vector<double> targets(T);
+    for (std::size_t t = 0; t < T; ++t) targets[t] = plan.targets[t].value;
+    const std::vector<calibration::RefineStep> pooled = calibration::pooled_model_targets(path, targets);
+    std::vector<Eigen::VectorXd> chosen(T);
+    for (std::size_t t = 0; t < T; ++t) {
+      std::size_t near = 0;
+      for (std::size_t q = 1; q < path[t].size(); ++q)
+        if (std::abs(path[t][q].model_target - pooled[t].model_target) < std::abs(path[t][near].model_target - pooled[t].model_target)) near = q;
+      calibration::InverseOptions io;
+      io.anchor = step_x[t][near];
+      chosen[t] = calibration::inverse_solve(fit.model, pooled[t].model_target, io).closest.x;
     }
     const int RC = plan.confirm_replicates;
     std::vector<PointJob> cj;
-    auto coded_of = [&](const ordered_json& st) {
-      Eigen::VectorXd x(k);
-      for (int q = 0; q < k; ++q) x[q] = st["coded"][static_cast<std::size_t>(q)].get<double>();
-      return x;
-    };
     for (int r = 0; r < RC; ++r)
       for (std::size_t t = 0; t < T; ++t) {
-        cj.push_back(job_for("confirm " + plan.targets[t].layer + (RC > 1 ? "." + std::to_string(r + 1) : ""), natural_of(plan, coded_of(chosen[t])),
+        cj.push_back(job_for("confirm " + plan.targets[t].layer + (RC > 1 ? "." + std::to_string(r + 1) : ""), natural_of(plan, chosen[t]),
                              plan.targets[t].layer, plan.base_seed + 5000 + static_cast<long long>(t) + 10000LL * r));
         cj.back().may_fail = true;
       }
@@ -613,17 +596,17 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
                               {"rule", pooled[t].rule},
                               {"slope", pooled[t].slope},
                               {"slope_se", pooled[t].slope_se},
-                              {"coded", chosen[t]["coded"]},
-                              {"settings", chosen[t]["settings"]},
-                              {"predicted", chosen[t]["predicted"]},
+                              {"coded", std::vector<double>(chosen[t].data(), chosen[t].data() + chosen[t].size())},
+                              {"settings", settings_json(plan, natural_of(plan, chosen[t]))},
+                              {"predicted", fit.model.predict(chosen[t])},
                               {"verified", vf.mean},
                               {"verified_sd", vf.runs.size() > 1 ? ordered_json(vf.sd) : ordered_json(nullptr)},
                               {"verification_error", err},
                               {"verified_runs", vf.runs},
                               {"runs_not_finished", vf.not_finished}};
       sol[t]["confirmation"] = c;
-      for (const char* key : {"coded", "settings", "predicted"}) sol[t][key] = chosen[t][key];
-      for (const char* key : {"verified", "verified_sd", "verification_error", "verified_runs", "runs_not_finished"}) sol[t][key] = c[key];
+      for (const char* key : {"coded", "settings", "predicted", "verified", "verified_sd", "verification_error", "verified_runs", "runs_not_finished"})
+        sol[t][key] = c[key];
     }
   }
   params << "# Per-layer parameters calibrated by `trench-simulation calibrate --plan " << plan.path << "`\n"
@@ -697,9 +680,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
       const double verified = vf.mean;
       const double err = (verified - tg.value) / tg.value;
       direct_worst = std::max(direct_worst, std::abs(err));
-      ordered_json nat;
-      const std::vector<double> v = natural_of(plan, xb);
-      for (int jj = 0; jj < k; ++jj) nat[plan.factors[static_cast<std::size_t>(jj)].key] = v[static_cast<std::size_t>(jj)];
+      const ordered_json nat = settings_json(plan, natural_of(plan, xb));
       dsol.push_back({{"layer", tg.layer},
                       {"target", tg.value},
                       {"evaluations", dres.history.size()},
@@ -788,8 +769,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
   md << "; responses " << fmt(y.minCoeff()) << " to " << fmt(y.maxCoeff()) << ".\n\n"
      << "| layer | target | reachable in the box | settings | predicted | DEM verification | error |\n|---|---|---|---|---|---|---|\n";
   for (const auto& s : sol) {
-    std::string st;
-    for (const auto& [key, val] : s["settings"].items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+    const std::string st = settings_text(s["settings"]);
     md << "| " << s["layer"].get<std::string>() << " | " << fmt(s["target"]) << " | " << (s["reachable_in_box"].get<bool>() ? "yes" : "no")
        << " | " << st << " | " << fmt(s["predicted"]) << " | " << fmt(s["verified"])
        << (s["verified_sd"].is_number() ? " ± " + fmt(s["verified_sd"].get<double>()) + " (sd of " + std::to_string(s["verified_runs"].size()) + ")" : "") << " | "
@@ -810,8 +790,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
        << "| layer | step | fit solved for | rule | settings | DEM verification | error |\n|---|---|---|---|---|---|---|\n";
     for (const auto& x : sol) {
       auto row = [&](const std::string& step, const ordered_json& st, const std::string& solved_for) {
-        std::string set;
-        for (const auto& [key, val] : st["settings"].items()) set += (set.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+        const std::string set = settings_text(st["settings"]);
         md << "| " << x["layer"].get<std::string>() << " | " << step << " | " << solved_for << " | "
            << (st.contains("rule") ? st["rule"].get<std::string>() : std::string("the target")) << " | " << set << " | " << fmt(st["verified"])
            << " | " << fmt(100 * st["verification_error"].get<double>()) << " % |\n";
@@ -834,9 +813,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
           "| layer | fit solved for | rule | settings | confirmation (mean ± sd) | error |\n|---|---|---|---|---|---|\n";
     for (const auto& x : sol) {
       const auto& c = x["confirmation"];
-      std::string set;
-      for (const auto& [key, val] : c["settings"].items()) set += (set.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
-      md << "| " << x["layer"].get<std::string>() << " | " << fmt(c["model_target"]) << " | " << c["rule"].get<std::string>() << " | " << set
+      md << "| " << x["layer"].get<std::string>() << " | " << fmt(c["model_target"]) << " | " << c["rule"].get<std::string>() << " | " << settings_text(c["settings"])
          << " | " << fmt(c["verified"])
          << (c["verified_sd"].is_number() ? " ± " + fmt(c["verified_sd"].get<double>()) : std::string()) << " (" << c["verified_runs"].size()
          << " runs) | " << fmt(100 * c["verification_error"].get<double>()) << " % |\n";
@@ -854,8 +831,7 @@ ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_di
        << fmt(100 * plan.direct_tolerance) << " %. Every evaluation is in `direct.csv`.\n\n"
        << "| layer | target | evaluations | DEM runs | stop | settings | best mean | DEM verification | error |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : direct["solutions"]) {
-      std::string st;
-      for (const auto& [key, val] : s["settings"].items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+      const std::string st = settings_text(s["settings"]);
       md << "| " << s["layer"].get<std::string>() << " | " << fmt(s["target"]) << " | " << s["evaluations"].get<long long>() << " | "
          << s["dem_runs"].get<long long>() << " | " << s["stop"].get<std::string>() << " | " << st << " | " << fmt(s["best_mean"]) << " | "
          << fmt(s["verified"])

@@ -277,10 +277,7 @@ std::string lab_run_text(const ValidationPlan& plan, const std::string& test, co
   L.insert_or_assign("particle_diameter_std", ts.sd());
   L.insert_or_assign("truncation", ts.truncation);
   L.insert_or_assign("threads", 1);
-  {
-    const long long seed = L["seed"].value_or(1LL);
-    L.insert_or_assign("seed", seed + kLabSeedOffset + 10000LL * replicate);
-  }
+  L.insert_or_assign("seed", L["seed"].value_or(1LL) + kLabSeedOffset + 10000LL * replicate);
 
   // the layer: its paper base and its parameters
   const std::vector<LayerSlice> layers = trench_layers(trench_text);
