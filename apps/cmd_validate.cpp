@@ -63,7 +63,10 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   fs::create_directories(out / "runs");
 
   std::vector<Run> runs;
-  runs.push_back({"field trench", "trench-field", trench_run_text(plan, nullptr), {"run"}, true});
+  const int nbins = plan.trench_replicates;   // runs[0 .. nbins-1]: the field trench's bins, bin 1 (with pictures) first
+  runs.push_back({"field trench" + std::string(nbins > 1 ? ", bin 1" : ""), "trench-field", trench_run_text(plan, nullptr), {"run"}, true});
+  for (int b = 1; b < nbins; ++b)
+    runs.push_back({"field trench, bin " + std::to_string(b + 1), "trench-field-bin" + std::to_string(b + 1), trench_run_text(plan, nullptr, b), {"run"}});
   for (const auto& v : plan.variants) runs.push_back({"trench: " + v.label, "trench-" + slug(v.label), trench_run_text(plan, &v), {"run"}});
   const std::string main_text = runs[0].text;
   const std::vector<LayerSlice> layers = trench_layers(main_text);
@@ -158,7 +161,8 @@ int run_validate(const std::string& plan_path, const std::string& out_dir, int w
   in.quick = quick;
   in.layers = layers;
   in.trench = runs[0].summary;
-  for (std::size_t k = 0; k < plan.variants.size(); ++k) in.variants.push_back(runs[1 + k].summary);
+  for (int b = 0; b < nbins; ++b) in.trench_bins.push_back(runs[static_cast<std::size_t>(b)].summary);
+  for (std::size_t k = 0; k < plan.variants.size(); ++k) in.variants.push_back(runs[static_cast<std::size_t>(nbins) + k].summary);
   for (std::size_t L = 0; L < layers.size(); ++L) {
     std::vector<json> a, b, c;
     auto gather = [&](const std::vector<std::size_t>& idx, std::vector<json>& dst, const std::string& what) {

@@ -106,6 +106,18 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// "lo–hi N (±x % of the field value)" over the bins' drafts.
+std::string bins_span(const ojson& bins, double field) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& b : bins)
+    if (b["draft_force_N"].is_number()) {
+      lo = std::min(lo, b["draft_force_N"].get<double>());
+      hi = std::max(hi, b["draft_force_N"].get<double>());
+    }
+  if (!(lo <= hi)) return "n/a";
+  return fmt("%.0f", lo) + "–" + fmt("%.0f N", hi) + " (" + pct((hi - lo) / field) + " of the field value)";
+}
+
 }  // namespace
 
 ValidationPlan load_validation_plan(const std::string& path) {
@@ -143,6 +155,7 @@ ValidationPlan load_validation_plan(const std::string& path) {
   if (r.has("shear_speed")) p.shear_speed = r.positive("shear_speed");
   p.lab_replicates = r.integer_in("lab_replicates", p.lab_replicates, 1, 20, "runs per lab test, new packings");
   p.verify_replicates = r.integer_in("verify_replicates", p.lab_replicates, 1, 200, "runs per lab verification, new packings");
+  p.trench_replicates = r.integer_in("trench_replicates", p.trench_replicates, 1, 64, "bins of the field trench (other soil_bin seeds)");
   p.workers = r.integer_in("workers", p.workers, 1, 256);
   p.field_bound = r.positive("field_bound", p.field_bound);
   p.lab_bound = r.positive("lab_bound", p.lab_bound);
@@ -199,6 +212,7 @@ ValidationPlan load_validation_plan(const std::string& path) {
   // every run's case must load: errors now, not after an hour of DEM
   const std::string main = trench_run_text(p, nullptr);
   for (const auto& v : p.variants) (void)trench_run_text(p, &v);
+  if (p.trench_replicates > 1) (void)trench_run_text(p, nullptr, p.trench_replicates - 1);
   if (trench_layers(main).size() != 3)
     throw CaseError(p.trench_case + ": validation needs the three layers of the field soil (surface, middle, deep)");
   for (std::size_t L = 0; L < 3; ++L) {
@@ -209,7 +223,8 @@ ValidationPlan load_validation_plan(const std::string& path) {
   return p;
 }
 
-std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant* variant) {
+std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant* variant, int bin) {
+  if (bin < 0 || (bin > 0 && variant)) throw std::invalid_argument("trench_run_text: bins are of the main run, r >= 0");
   toml::table t;
   try {
     t = toml::parse(plan.trench_text, plan.trench_case);
@@ -218,6 +233,13 @@ std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant*
   }
   cases::expand_includes(t, plan.trench_case);   // the run's case is self-contained
   if (variant) merge_into(t, variant->overrides);
+  long long bin_seed = 0;
+  if (bin > 0) {
+    toml::table* sb = t["soil_bin"].as_table();
+    if (!sb) throw CaseError(plan.trench_case + ": no [soil_bin] table (the bins of the field trench change its seed)");
+    bin_seed = (*sb)["seed"].value_or(1LL) + kTrenchBinSeedStep * bin;
+    sb->insert_or_assign("seed", bin_seed);
+  }
   const fs::path dir = fs::absolute(fs::path(plan.trench_case)).parent_path();
   for (const char* key : {"tool.mesh", "trench.soil_bin_file"}) {
     const auto n = t.at_path(key);
@@ -227,8 +249,10 @@ std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant*
       t[k.substr(0, k.find('.'))].as_table()->insert_or_assign(k.substr(k.find('.') + 1), abs);
     }
   }
-  std::string text = "# validation run: " + (variant ? variant->label : std::string("field trench")) + ", from " +
-                     plan.trench_case + "\n" + to_text(t);
+  const std::string what = variant ? variant->label
+                                   : bin > 0 ? "field trench, bin " + std::to_string(bin + 1) + " (soil_bin.seed " + std::to_string(bin_seed) + ")"
+                                             : std::string("field trench");
+  std::string text = "# validation run: " + what + ", from " + plan.trench_case + "\n" + to_text(t);
   cases::TrenchCase tc;
   try {
     cases::load_trench_case_text(text, plan.trench_case, dir.string(), tc);
@@ -398,16 +422,48 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   const Q qs[] = {{"draft force", "draft_force_N", "N", plan.field_draft_N, plan.paper_draft_error},
                   {"trench width", "trench_width_mm", "mm", plan.field_width_mm, plan.paper_width_error},
                   {"ridge height", "ridge_height_mm", "mm", plan.field_ridge_mm, plan.paper_ridge_error}};
+  // each quantity is the mean over the bins that produced it; it is within the bound only when
+  // every bin produced it (a trench that opens in some bins only is not a prediction) and the mean
+  // is within the bound; `decided` says whether the bound lies outside the mean's 95 % interval
+  const std::vector<json> bins = in.trench_bins.empty() ? std::vector<json>{t} : in.trench_bins;
+  const double nb = static_cast<double>(bins.size());
   ojson field = ojson::array();
   bool field_ok = true;
   for (const Q& q : qs) {
-    const double e = dnum(t.value(q.key, json()));
+    std::vector<double> x;
+    ojson per_bin = ojson::array();
+    for (const auto& b : bins) {
+      const double e = dnum(b.value(q.key, json()));
+      per_bin.push_back(std::isfinite(e) ? ojson(e) : ojson(nullptr));
+      if (std::isfinite(e)) x.push_back(e);
+    }
+    double e = std::nan(""), sd = std::nan(""), se = std::nan("");
+    if (!x.empty()) {
+      e = 0;
+      for (double xi : x) e += xi / static_cast<double>(x.size());
+      if (x.size() > 1) {
+        double ss = 0;
+        for (double xi : x) ss += (xi - e) * (xi - e);
+        sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
+        se = sd / std::sqrt(static_cast<double>(x.size()));
+      }
+    }
+    const bool every_bin = static_cast<double>(x.size()) == nb;
     const double err = (e - q.field) / q.field;
-    const bool within = std::isfinite(err) && std::abs(err) <= plan.field_bound;
+    const bool within = every_bin && std::isfinite(err) && std::abs(err) <= plan.field_bound;
     field_ok = field_ok && within;
     ojson row = {{"quantity", q.name}, {"key", q.key}, {"unit", q.unit}, {"field", q.field}, {"engine", num(e)},
                  {"error", num(err)}, {"abs_error", num(std::abs(err))}, {"paper_error", num(q.paper_err)},
-                 {"within_bound", within}, {"within_5_percent", std::isfinite(err) && std::abs(err) <= 0.05}};
+                 {"within_bound", within}, {"within_5_percent", every_bin && std::isfinite(err) && std::abs(err) <= 0.05},
+                 {"bins", bins.size()}, {"bins_measured", x.size()}, {"per_bin", per_bin},
+                 {"sd_between_bins", num(sd)}, {"se_of_mean", num(se)}};
+    if (std::isfinite(se) && every_bin) {
+      const double lo = (e - 1.96 * se - q.field) / q.field, hi = (e + 1.96 * se - q.field) / q.field;
+      row["error_95_interval"] = {lo, hi};
+      const bool inside = std::abs(lo) <= plan.field_bound && std::abs(hi) <= plan.field_bound;
+      const bool outside = lo > plan.field_bound || hi < -plan.field_bound;
+      row["decided"] = inside ? "within the bound" : outside ? "outside the bound" : "not decided by these bins";
+    }
     if (std::string(q.key) == "draft_force_N") row["engine_std"] = num(dnum(t.value("draft_force_std_N", json())));
     field.push_back(row);
   }
@@ -568,10 +624,26 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
                     {"valid_stations", s.value("valid_stations", json())},
                     {"wall_seconds", s.value("wall_seconds", json())}});
   };
-  conv_row("field trench", "main", t);
+  conv_row(bins.size() > 1 ? "field trench (bin 1)" : "field trench", "main", t);
   for (std::size_t k = 0; k < plan.variants.size() && k < in.variants.size(); ++k)
     conv_row(plan.variants[k].label, plan.variants[k].kind, in.variants[k]);
   v["convergence"] = conv;
+  ojson fb = ojson::array();
+  const long long seed0 = toml::parse(plan.trench_text).at_path("soil_bin.seed").value_or(1LL);
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    const json& b = bins[k];
+    fb.push_back({{"bin", k + 1},
+                  {"soil_bin_seed", seed0 + kTrenchBinSeedStep * static_cast<long long>(k)},
+                  {"particles", b.value("particles", json())},
+                  {"bonds", b.value("bonds", json::object()).value("formed", json())},
+                  {"draft_force_N", b.value("draft_force_N", json())},
+                  {"draft_force_std_N", b.value("draft_force_std_N", json())},
+                  {"trench_width_mm", b.value("trench_width_mm", json())},
+                  {"ridge_height_mm", b.value("ridge_height_mm", json())},
+                  {"valid_stations", b.value("valid_stations", json())},
+                  {"wall_seconds", b.value("wall_seconds", json())}});
+  }
+  v["field_bins"] = fb;
 
   v["bar_met"] = field_ok && lab_ok;
   v["dem_runs"] = in.dem_runs;
@@ -618,8 +690,15 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
   m << "| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& q : v["field"]) {
     const std::string u = q["unit"].get<std::string>();
+    const int nbins = q.value("bins", 1), nmeas = q.value("bins_measured", q["engine"].is_number() ? 1 : 0);
     std::string eng = q["engine"].is_number() ? fmt("%.1f ", q["engine"].get<double>()) + u : "not measured (no trench found)";
-    if (q.contains("engine_std") && q["engine_std"].is_number()) eng += " (± " + fmt("%.0f", q["engine_std"].get<double>()) + " along the track)";
+    if (nbins > 1) {
+      eng += q["engine"].is_number() ? " (mean of " + std::to_string(nmeas) + " of " + std::to_string(nbins) + " bins" +
+                                           (q["se_of_mean"].is_number() ? ", SE " + fmt("%.1f", q["se_of_mean"].get<double>()) : std::string()) + ")"
+                                     : " in any of " + std::to_string(nbins) + " bins";
+    } else if (q.contains("engine_std") && q["engine_std"].is_number()) {
+      eng += " (± " + fmt("%.0f", q["engine_std"].get<double>()) + " along the track)";
+    }
     m << "| " << q["quantity"].get<std::string>() << " | " << fmt("%.2f ", q["field"].get<double>()) << u << " | " << eng << " | "
       << pct(dnum(q["error"])) << " | " << (q["paper_error"].is_number() ? fmt("%.2f %%", 100 * q["paper_error"].get<double>()) : "n/a")
       << " | " << (q["within_bound"].get<bool>() ? "yes" : "**no**") << " | " << (q["within_5_percent"].get<bool>() ? "yes" : "no") << " |\n";
@@ -635,6 +714,29 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     return s.empty() ? std::string("none") : s;
   };
   m << "\nWithin 5 %: " << join(in5) << ". Outside " << fmt("%.0f %%", 100 * fb) << ": " << join(miss) << ".\n\n";
+  if (v.contains("field_bins") && v["field_bins"].size() > 1) {
+    const auto& bins = v["field_bins"];
+    m << "Each field quantity is the mean over " << bins.size() << " bins: the field trench case as written and on "
+      << bins.size() - 1 << " other packings (soil_bin.seed + " << kTrenchBinSeedStep << " r), the same tool, track and stations. "
+      << "One bin's draft is one realization of a chaotic packing: its mean over the data zone carries a within-run error of a few "
+         "hundred newtons (the trace is strongly autocorrelated), so one bin cannot decide a 10 % bound. SE is the standard error "
+         "of the mean over the bins (their standard deviation / √n). A quantity counts as within the bound only when every bin "
+         "produced it.\n\n";
+    for (const auto& q : v["field"]) {
+      if (!q.contains("error_95_interval")) continue;
+      m << "- " << q["quantity"].get<std::string>() << ": error " << pct(dnum(q["error"])) << ", 95 % interval "
+        << pct(q["error_95_interval"][0].get<double>()) << " … " << pct(q["error_95_interval"][1].get<double>()) << ", sd between bins "
+        << fmt("%.1f ", dnum(q["sd_between_bins"])) << q["unit"].get<std::string>() << ": " << q["decided"].get<std::string>() << ".\n";
+    }
+    m << "\n| bin | soil_bin.seed | particles | bonds | draft (N) | ± along the track | trench width (mm) | ridge height (mm) | valid stations | wall (s) |\n"
+      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const auto& b : bins)
+      m << "| " << b["bin"].get<int>() << " | " << b["soil_bin_seed"].get<long long>() << " | " << fmt("%.0f", dnum(b["particles"])) << " | "
+        << fmt("%.0f", dnum(b["bonds"])) << " | " << fmt("%.1f", dnum(b["draft_force_N"])) << " | " << fmt("%.0f", dnum(b["draft_force_std_N"]))
+        << " | " << fmt("%.1f", dnum(b["trench_width_mm"])) << " | " << fmt("%.1f", dnum(b["ridge_height_mm"])) << " | "
+        << fmt("%.0f", dnum(b["valid_stations"])) << " | " << fmt("%.0f", dnum(b["wall_seconds"])) << " |\n";
+    m << "\n";
+  }
 
   m << "## Lab verifications with the trench's own parameters and particle size (bound " << fmt("%.0f %%", 100 * lb) << ")\n\n";
   if (v.contains("lab_conditions")) {
@@ -734,8 +836,9 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
 
   m << "## What the evidence points to\n\n";
   {
-    const double d0 = dnum(v["convergence"][0]["draft_force_N"]);
-    double lo = d0, hi = d0;
+    const double d1 = dnum(v["convergence"][0]["draft_force_N"]);   // bin 1, beside the variants (one bin each)
+    const double d0 = dnum(v["field"][0]["engine"]);                  // the mean over the bins
+    double lo = d1, hi = d1;
     for (const auto& c : v["convergence"])
       if (c["kind"].get<std::string>() != "evidence" && c["draft_force_N"].is_number()) {
         lo = std::min(lo, c["draft_force_N"].get<double>());
@@ -744,7 +847,12 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     const double field = v["field"][0]["field"].get<double>();
     m << "- Discretisation and walls: over the particle sizes and bin widths above the draft spans " << fmt("%.0f", lo) << "–"
       << fmt("%.0f N", hi) << " (" << pct((hi - lo) / field) << " of the field value), against a miss of "
-      << pct((d0 - field) / field) << " for the main run.\n";
+      << pct((d0 - field) / field) << " for the main run"
+      << (v.contains("field_bins") && v["field_bins"].size() > 1
+              ? " (the mean of its bins); its bins alone span " + bins_span(v["field_bins"], field) +
+                    ", so a variant of one bin differs from the main run by its realization as much as by its particle size or width"
+              : std::string())
+      << ".\n";
     for (const auto& c : v["convergence"])
       if (c["kind"].get<std::string>() == "evidence")
         m << "- Evidence run '" << c["label"].get<std::string>() << "': draft " << fmt("%.0f N", dnum(c["draft_force_N"])) << " ("
@@ -754,7 +862,10 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     {
       // no trench: which runs opened one, with and without bonds
       int bonded = 0, bonded_open = 0, unbonded = 0, unbonded_open = 0;
-      for (const auto& c : v["convergence"]) {
+      ojson counted = v["convergence"];
+      if (v.contains("field_bins"))
+        for (std::size_t k = 1; k < v["field_bins"].size(); ++k) counted.push_back(v["field_bins"][k]);   // bin 1 is convergence[0]
+      for (const auto& c : counted) {
         const bool open = dnum(c["valid_stations"]) > 0;
         if (dnum(c["bonds"]) > 0) {
           ++bonded;
@@ -765,7 +876,7 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
         }
       }
       if (bonded > 0 && bonded_open == 0)
-        m << "- No trench is found in any of the " << bonded << " bonded run(s) (every particle size and bin width above)"
+        m << "- No trench is found in any of the " << bonded << " bonded run(s) (every bin, particle size and bin width above)"
           << (unbonded_open > 0 ? ", while " + std::to_string(unbonded_open) + " of " + std::to_string(unbonded) + " unbonded run(s) open one"
                                 : std::string())
           << ": the bonded soil is not cut locally round the tool (see the cross-section figure). The shear tests measure its "

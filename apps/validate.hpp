@@ -21,6 +21,8 @@
 //                                          # of repose, and the shear strength at verify_stress_kPa in the
 //                                          # lab case's own conditions (its shear speed, one stress per
 //                                          # specimen), as the calibration verified them
+//   trench_replicates = 8                  # the field trench on this many bins (soil_bin.seed + 1000 r,
+//                                          # r = 0 ... n-1): the field quantities are their means
 //   workers = 2                            # DEM runs at once, one thread each
 //   field_bound = 0.10  lab_bound = 0.03   # relative errors
 //   rake_deg = 30                          # the tool's rake for the earthmoving equation
@@ -54,6 +56,7 @@ struct ValidationPlan {
   double shear_speed = 0;                          // m/s; 0 = the shear case's
   int workers = 2, lab_replicates = 1;
   int verify_replicates = 1;                       // runs per lab verification
+  int trench_replicates = 1;                       // bins of the field trench (other soil_bin seeds)
   double field_bound = 0.10, lab_bound = 0.03;
   double rake_deg = 30;
   double field_draft_N = 0, field_width_mm = 0, field_ridge_mm = 0;
@@ -68,7 +71,13 @@ ValidationPlan load_validation_plan(const std::string& path);
 /// The trench case text of the main run (variant null) or of a variant: the trench case with the
 /// includes expanded, the variant's keys replaced and relative paths (tool.mesh, trench.soil_bin_file) made absolute.
 /// Checked: it must load as a trench case (CaseError naming the plan and the variant otherwise).
-std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant* variant);
+/// `bin` r > 0 (main run only) builds the bin on soil_bin.seed + kTrenchBinSeedStep r: the same
+/// case on another realization of the packing and its bonds (r = 0 is the case as written).
+std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant* variant, int bin = 0);
+
+/// The step between the soil_bin seeds of the field trench's bins (diagnose's replicate bin lies
+/// at +500, so the two never share a bin).
+inline constexpr long long kTrenchBinSeedStep = 1000;
 
 /// The offset of validate's lab seeds within each block of 10000 (see lab_run_text).
 inline constexpr long long kLabSeedOffset = 8000;
@@ -100,7 +109,8 @@ std::vector<LayerSlice> trench_layers(const std::string& trench_text);
 
 /// What one validation gathered: the summaries (parsed summary.json) of its runs.
 struct ValidationInputs {
-  nlohmann::json trench;                       // the main run
+  nlohmann::json trench;                       // the main run (bin 1: the case as written)
+  std::vector<nlohmann::json> trench_bins;     // every bin of the main run, bin 1 first (empty: {trench})
   std::vector<nlohmann::json> variants;        // in plan order
   std::vector<nlohmann::json> aor, shear;      // per layer (shear: the Mohr-Coulomb runs)
   std::vector<nlohmann::json> shear_verify;    // per layer: the verification runs (empty: shear's)

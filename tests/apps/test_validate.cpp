@@ -316,3 +316,67 @@ TEST_CASE("validate_lab_replicates_are_new_packings_and_their_mean_is_compared",
   sh2[1]["cohesion_kPa"] = nullptr;
   CHECK(mean_lab_summary(sh2, "shear", 100)["cohesion_kPa"].is_null());
 }
+
+TEST_CASE("validate_field_quantities_are_means_over_the_bins", "[validate]") {
+  const ValidationPlan fp = load_validation_plan((kSrc / "cases/validation/field.toml").string());
+  CHECK(fp.trench_replicates == 8);
+  // bin r of the main run: the case as written on soil_bin.seed + 1000 r, nothing else changed
+  const toml::table b0 = toml::parse(trench_run_text(fp, nullptr)), b3 = toml::parse(trench_run_text(fp, nullptr, 3));
+  const long long s0 = b0.at_path("soil_bin.seed").value_or(-1LL);
+  CHECK(b3.at_path("soil_bin.seed").value_or(-1LL) == s0 + 3 * kTrenchBinSeedStep);
+  CHECK(b3.at_path("measure.seed").value_or(-1LL) == b0.at_path("measure.seed").value_or(-2LL));   // the same stations
+  CHECK(b3.at_path("soil_bin.width").value_or(0.0) == Approx(b0.at_path("soil_bin.width").value_or(-1.0)));
+  CHECK_THROWS(trench_run_text(fp, &fp.variants[0], 1));   // bins are of the main run
+  CHECK(trench_run_text(fp, nullptr, 0) == trench_run_text(fp, nullptr));   // bin 1's text (its cache key) is the case's
+
+  const ValidationPlan p = load_validation_plan((kSrc / "cases/validation/quick.toml").string());
+  // three bins: drafts 1500, 1600, 1700; a trench in two of them only
+  ValidationInputs in = synthetic(1500, 240, 50, 1.0, 1.0);
+  in.trench_bins = {in.trench, in.trench, in.trench};
+  in.trench_bins[1]["draft_force_N"] = 1600.0;
+  in.trench_bins[2]["draft_force_N"] = 1700.0;
+  in.trench_bins[2]["trench_width_mm"] = nullptr;
+  in.trench_bins[2]["ridge_height_mm"] = nullptr;
+  auto v = assemble_validation(p, in);
+  const auto& d = v["field"][0];
+  CHECK(d["engine"].get<double>() == Approx(1600.0));
+  CHECK(d["bins"].get<int>() == 3);
+  CHECK(d["bins_measured"].get<int>() == 3);
+  CHECK(d["sd_between_bins"].get<double>() == Approx(100.0));
+  CHECK(d["se_of_mean"].get<double>() == Approx(100.0 / std::sqrt(3.0)));
+  CHECK(d["error"].get<double>() == Approx((1600 - 1526.94) / 1526.94));
+  CHECK(d["within_bound"].get<bool>());   // +4.8 %
+  // 95 % interval +4.8 % +- 1.96 x 57.7 / 1526.94 = -2.6 ... +12.2 %: crosses the 10 % bound
+  CHECK(d["error_95_interval"][0].get<double>() == Approx((1600 - 1.96 * 100 / std::sqrt(3.0) - 1526.94) / 1526.94));
+  CHECK(d["decided"].get<std::string>() == "not decided by these bins");
+  // the width: the mean of the two bins that opened a trench, but not within the bound (not every bin)
+  const auto& w = v["field"][1];
+  CHECK(w["engine"].get<double>() == Approx(240.0));
+  CHECK(w["bins_measured"].get<int>() == 2);
+  CHECK_FALSE(w["within_bound"].get<bool>());
+  CHECK_FALSE(w.contains("decided"));
+  CHECK_FALSE(v["bar_met"].get<bool>());
+  REQUIRE(v["field_bins"].size() == 3);
+  CHECK(v["field_bins"][2]["soil_bin_seed"].get<long long>() ==
+        toml::parse(p.trench_text).at_path("soil_bin.seed").value_or(1LL) + 2 * kTrenchBinSeedStep);
+  const std::string r = validation_report(v, {});
+  CHECK(r.find("mean of 3 of 3 bins") != std::string::npos);
+  CHECK(r.find("mean of 2 of 3 bins") != std::string::npos);
+  CHECK(r.find("not decided by these bins") != std::string::npos);
+  CHECK(r.find("| 3 | ") != std::string::npos);   // the bins' table
+  // every bin produces a draft close to the field: decided within the bound
+  for (auto& b : in.trench_bins) {
+    b["draft_force_N"] = 1526.94 * 1.01;
+    b["trench_width_mm"] = 249.6;
+    b["ridge_height_mm"] = 52.8;
+  }
+  in.trench_bins[0]["draft_force_N"] = 1526.94 * 1.02;
+  v = assemble_validation(p, in);
+  CHECK(v["field"][0]["decided"].get<std::string>() == "within the bound");
+  CHECK(v["field"][1]["within_bound"].get<bool>());
+  // far above it in every bin: decided outside
+  for (auto& b : in.trench_bins) b["draft_force_N"] = b["draft_force_N"].get<double>() * 1.3;
+  v = assemble_validation(p, in);
+  CHECK(v["field"][0]["decided"].get<std::string>() == "outside the bound");
+  CHECK_FALSE(v["field"][0]["within_bound"].get<bool>());
+}
