@@ -412,7 +412,8 @@ int run_trench_job(const TrenchJob& o) {
                              {"trench_width_mm", num(1e3 * m.width)}, {"left_edge_m", num(m.left_edge)},
                              {"right_edge_m", num(m.right_edge)}, {"ridge_left_mm", num(1e3 * m.ridge_left)},
                              {"ridge_right_mm", num(1e3 * m.ridge_right)}, {"ridge_height_mm", num(1e3 * m.ridge_height)},
-                             {"trench_area_m2", m.trench_area}, {"ridge_area_m2", m.ridge_area}});
+                             {"trench_area_m2", m.trench_area}, {"ridge_area_m2", m.ridge_area},
+                             {"centre_height_mm", num(1e3 * m.centre_height)}});
   }
   j["data_zone"] = {{"x0_m", res.zone_x0},   {"x1_m", res.zone_x1},         {"t0_s", res.zone_t0 - run.start_time()},
                     {"t1_s", res.zone_t1 - run.start_time()}, {"steps", res.zone_steps}, {"samples", res.zone_samples}};

@@ -1,5 +1,6 @@
 #include "apps/validate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -104,6 +105,18 @@ std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
   return b;
+}
+
+// The median over a trench run's stations of the surface on the centre line above the original
+// surface (NaN when the summary has none: runs made before it was written).
+double median_centre_height_mm(const json& run) {
+  std::vector<double> h;
+  for (const auto& st : run.value("stations", json::array()))
+    if (const double x = dnum(st.value("centre_height_mm", json())); std::isfinite(x)) h.push_back(x);
+  if (h.empty()) return std::nan("");
+  std::sort(h.begin(), h.end());
+  const std::size_t n = h.size();
+  return n % 2 ? h[n / 2] : 0.5 * (h[n / 2 - 1] + h[n / 2]);
 }
 
 // "lo–hi N (±x % of the field value)" over the bins' drafts.
@@ -641,6 +654,7 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
                   {"trench_width_mm", b.value("trench_width_mm", json())},
                   {"ridge_height_mm", b.value("ridge_height_mm", json())},
                   {"valid_stations", b.value("valid_stations", json())},
+                  {"centre_height_median_mm", num(median_centre_height_mm(b))},
                   {"wall_seconds", b.value("wall_seconds", json())}});
   }
   v["field_bins"] = fb;
@@ -728,14 +742,33 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
         << pct(q["error_95_interval"][0].get<double>()) << " … " << pct(q["error_95_interval"][1].get<double>()) << ", sd between bins "
         << fmt("%.1f ", dnum(q["sd_between_bins"])) << q["unit"].get<std::string>() << ": " << q["decided"].get<std::string>() << ".\n";
     }
-    m << "\n| bin | soil_bin.seed | particles | bonds | draft (N) | ± along the track | trench width (mm) | ridge height (mm) | valid stations | wall (s) |\n"
-      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    m << "\n| bin | soil_bin.seed | particles | bonds | draft (N) | ± along the track | trench width (mm) | ridge height (mm) | valid stations | "
+         "surface on the centre line (mm above the original, median of stations) | wall (s) |\n"
+      << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const auto& b : bins)
       m << "| " << b["bin"].get<int>() << " | " << b["soil_bin_seed"].get<long long>() << " | " << fmt("%.0f", dnum(b["particles"])) << " | "
         << fmt("%.0f", dnum(b["bonds"])) << " | " << fmt("%.1f", dnum(b["draft_force_N"])) << " | " << fmt("%.0f", dnum(b["draft_force_std_N"]))
         << " | " << fmt("%.1f", dnum(b["trench_width_mm"])) << " | " << fmt("%.1f", dnum(b["ridge_height_mm"])) << " | "
-        << fmt("%.0f", dnum(b["valid_stations"])) << " | " << fmt("%.0f", dnum(b["wall_seconds"])) << " |\n";
+        << fmt("%.0f", dnum(b["valid_stations"])) << " | " << fmt("%+.0f", dnum(b.value("centre_height_median_mm", json())))
+        << " | " << fmt("%.0f", dnum(b["wall_seconds"])) << " |\n";
     m << "\n";
+    // no bin opened a trench: where the soil over the track is
+    int open = 0, lifted = 0;
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& b : bins) {
+      open += dnum(b["valid_stations"], 0) > 0 ? 1 : 0;
+      const double h = dnum(b.value("centre_height_median_mm", json()));
+      if (std::isfinite(h) && h > 0) {
+        ++lifted;
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+      }
+    }
+    if (open == 0 && lifted == static_cast<int>(bins.size()))
+      m << "No bin opened a trench at any station, and in every bin the surface on the centre line stands " << fmt("%.0f", lo) << "–"
+        << fmt("%.0f mm", hi) << " above the original surface (median of the stations): the soil over the track was lifted "
+        << "over the cut, not cut and thrown aside (the cross-section figure).\n\n";
+
   }
 
   m << "## Lab verifications with the trench's own parameters and particle size (bound " << fmt("%.0f %%", 100 * lb) << ")\n\n";

@@ -33,6 +33,7 @@ ProfileMeasure measure_profile(const Profile& p, const MeasureOptions& o) {
   int c = 0;
   for (int b = 0; b < nb; ++b)
     if (std::abs(p.y[b] - o.centre_y) < std::abs(p.y[c] - o.centre_y)) c = b;
+  m.centre_height = p.z[c] - o.z0;
   // walk outwards to the first bin at or above z0; interpolate the crossing with the last
   // known bin below
   auto crossing = [&](int dir, double& edge, int& edge_bin) {

@@ -36,6 +36,8 @@ struct ProfileMeasure {
   double ridge_height = NAN;     // mean of the two sides, m
   double trench_area = 0;        // area below z0 between the edges, m^2
   double ridge_area = 0;         // area above z0 outside the edges (within ridge_search), m^2
+  double centre_height = NAN;    // surface on the centre line above z0, m, valid or not (> 0: soil
+                                 // stands over the track, where a trench would be; NaN = empty bin)
   bool valid = false;
 };
 

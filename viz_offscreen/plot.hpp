@@ -11,6 +11,8 @@
 namespace viz {
 
 struct PlotSeries {
+  PlotSeries(std::string name_ = {}, std::vector<double> x_ = {}, std::vector<double> y_ = {})
+      : name(std::move(name_)), x(std::move(x_)), y(std::move(y_)) {}
   std::string name;  ///< legend label (empty: not in the legend)
   std::vector<double> x, y;
   /// Line: a polyline through the points; Points: markers only; Segments: pairs of points

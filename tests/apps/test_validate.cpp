@@ -364,6 +364,21 @@ TEST_CASE("validate_field_quantities_are_means_over_the_bins", "[validate]") {
   CHECK(r.find("mean of 2 of 3 bins") != std::string::npos);
   CHECK(r.find("not decided by these bins") != std::string::npos);
   CHECK(r.find("| 3 | ") != std::string::npos);   // the bins' table
+  CHECK(r.find("No bin opened a trench") == std::string::npos);
+  // no bin with a trench, the soil standing over the track at every station: the report says so
+  {
+    ValidationInputs s = in;
+    for (std::size_t k = 0; k < s.trench_bins.size(); ++k) {
+      s.trench_bins[k]["valid_stations"] = 0;
+      s.trench_bins[k]["trench_width_mm"] = nullptr;
+      s.trench_bins[k]["stations"] = json::array({{{"centre_height_mm", 300.0 + 10 * k}}, {{"centre_height_mm", 250.0}},
+                                                  {{"centre_height_mm", 320.0 + 10 * k}}});
+    }
+    const auto vs = assemble_validation(p, s);
+    CHECK(vs["field_bins"][0]["centre_height_median_mm"].get<double>() == Approx(300.0));
+    CHECK(vs["field_bins"][2]["centre_height_median_mm"].get<double>() == Approx(320.0));
+    CHECK(validation_report(vs, {}).find("in every bin the surface on the centre line stands 300–320 mm above") != std::string::npos);
+  }
   // every bin produces a draft close to the field: decided within the bound
   for (auto& b : in.trench_bins) {
     b["draft_force_N"] = 1526.94 * 1.01;

@@ -58,6 +58,9 @@ TEST_CASE("trench width and ridge height of synthetic profiles", "[coupling][mea
     const double trench = (w / 2 > d) ? (2 * w - 2 * d) * d / 2 : hw * hw;
     REQUIRE_THAT(m.trench_area, WithinAbs(trench, 0.02 * trench));
     REQUIRE_THAT(m.ridge_area, WithinAbs(h * b, 0.03 * h * b + 1e-6));
+    // the trench bottom on the centre line (the V of the 45 degree walls where they meet above d);
+    // the highest top in a 2 mm bin lies up to one bin up the slope
+    REQUIRE_THAT(m.centre_height, WithinAbs(-std::min(d, w / 2), 0.0025));
   }
 }
 
@@ -72,6 +75,15 @@ TEST_CASE("no trench, asymmetric ridges and empty bins", "[coupling][measure]") 
   ProfileOptions po;
   po.bin_width = 0.004;
   REQUIRE_FALSE(measure_profile(surface_profile(x, r, 0.5, po), {}).valid);
+  // a slab lifted over the track: no trench, and the centre line says how high the soil stands
+  {
+    std::vector<dem::Vec3> xs = x;
+    for (auto& p : xs)
+      if (std::abs(p.y()) < 0.2) p.z() += 0.3;
+    const ProfileMeasure ms = measure_profile(surface_profile(xs, r, 0.5, po), {});
+    REQUIRE_FALSE(ms.valid);
+    REQUIRE_THAT(ms.centre_height, WithinAbs(0.3, 1e-9));
+  }
   // particles outside the window are ignored
   Profile far = surface_profile(x, r, 0.7, po);
   for (double z : far.z) REQUIRE(std::isnan(z));
