@@ -119,6 +119,19 @@ double median_centre_height_mm(const json& run) {
   return n % 2 ? h[n / 2] : 0.5 * (h[n / 2 - 1] + h[n / 2]);
 }
 
+// What the convergence table and the bins' table show of one trench run's summary.
+ojson trench_row(const json& s) {
+  return {{"particles", s.value("particles", json())},
+          {"bonds", s.value("bonds", json::object()).value("formed", json())},
+          {"draft_force_N", s.value("draft_force_N", json())},
+          {"draft_force_std_N", s.value("draft_force_std_N", json())},
+          {"trench_width_mm", s.value("trench_width_mm", json())},
+          {"ridge_height_mm", s.value("ridge_height_mm", json())},
+          {"valid_stations", s.value("valid_stations", json())},
+          {"centre_height_median_mm", num(median_centre_height_mm(s))},
+          {"wall_seconds", s.value("wall_seconds", json())}};
+}
+
 // "lo–hi N (±x % of the field value)" over the bins' drafts.
 std::string bins_span(const ojson& bins, double field) {
   double lo = INFINITY, hi = -INFINITY;
@@ -623,19 +636,13 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   ojson conv = ojson::array();
   auto conv_row = [&](const std::string& label, const std::string& kind, const json& s) {
     const json sb = s.value("params", json::object()).value("soil_bin", json::object());
-    conv.push_back({{"label", label},
-                    {"kind", kind},
-                    {"particle_diameter_mm", num(1e3 * dnum(sb.value("mean_diameter_m", json())))},
-                    {"bin_width_m", num(dnum(sb.value("width_m", json())))},
-                    {"bin_length_m", num(dnum(sb.value("length_m", json())))},
-                    {"particles", s.value("particles", json())},
-                    {"bonds", s.value("bonds", json::object()).value("formed", json())},
-                    {"draft_force_N", s.value("draft_force_N", json())},
-                    {"draft_force_std_N", s.value("draft_force_std_N", json())},
-                    {"trench_width_mm", s.value("trench_width_mm", json())},
-                    {"ridge_height_mm", s.value("ridge_height_mm", json())},
-                    {"valid_stations", s.value("valid_stations", json())},
-                    {"wall_seconds", s.value("wall_seconds", json())}});
+    ojson row = {{"label", label},
+                 {"kind", kind},
+                 {"particle_diameter_mm", num(1e3 * dnum(sb.value("mean_diameter_m", json())))},
+                 {"bin_width_m", num(dnum(sb.value("width_m", json())))},
+                 {"bin_length_m", num(dnum(sb.value("length_m", json())))}};
+    row.update(trench_row(s));
+    conv.push_back(row);
   };
   conv_row(bins.size() > 1 ? "field trench (bin 1)" : "field trench", "main", t);
   for (std::size_t k = 0; k < plan.variants.size() && k < in.variants.size(); ++k)
@@ -644,18 +651,9 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   ojson fb = ojson::array();
   const long long seed0 = toml::parse(plan.trench_text).at_path("soil_bin.seed").value_or(1LL);
   for (std::size_t k = 0; k < bins.size(); ++k) {
-    const json& b = bins[k];
-    fb.push_back({{"bin", k + 1},
-                  {"soil_bin_seed", seed0 + kTrenchBinSeedStep * static_cast<long long>(k)},
-                  {"particles", b.value("particles", json())},
-                  {"bonds", b.value("bonds", json::object()).value("formed", json())},
-                  {"draft_force_N", b.value("draft_force_N", json())},
-                  {"draft_force_std_N", b.value("draft_force_std_N", json())},
-                  {"trench_width_mm", b.value("trench_width_mm", json())},
-                  {"ridge_height_mm", b.value("ridge_height_mm", json())},
-                  {"valid_stations", b.value("valid_stations", json())},
-                  {"centre_height_median_mm", num(median_centre_height_mm(b))},
-                  {"wall_seconds", b.value("wall_seconds", json())}});
+    ojson row = {{"bin", k + 1}, {"soil_bin_seed", seed0 + kTrenchBinSeedStep * static_cast<long long>(k)}};
+    row.update(trench_row(bins[k]));
+    fb.push_back(row);
   }
   v["field_bins"] = fb;
 
