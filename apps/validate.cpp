@@ -107,6 +107,40 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// The mean and the sample standard deviation of `x` (sd NaN below two values, mean NaN when empty;
+// a NaN in x makes both NaN).
+struct MeanSd {
+  double mean = std::nan(""), sd = std::nan("");
+};
+MeanSd mean_sd(const std::vector<double>& x) {
+  MeanSd r;
+  if (x.empty()) return r;
+  const double n = static_cast<double>(x.size());
+  r.mean = 0;
+  for (double xi : x) r.mean += xi / n;
+  if (x.size() > 1) {
+    double ss = 0;
+    for (double xi : x) ss += (xi - r.mean) * (xi - r.mean);
+    r.sd = std::sqrt(ss / (n - 1));
+  }
+  return r;
+}
+
+// The trench case as parsed, its includes expanded (what every trench run of the plan starts from).
+toml::table expanded_trench(const ValidationPlan& plan) {
+  toml::table t;
+  try {
+    t = toml::parse(plan.trench_text, plan.trench_case);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(plan.trench_case + ": " + std::string(e.description()));
+  }
+  cases::expand_includes(t, plan.trench_case);
+  return t;
+}
+
+// soil_bin.seed of a trench case table (the soil bin's default, 1, when it has none).
+long long soil_bin_seed(const toml::table& t) { return t.at_path("soil_bin.seed").value_or(1LL); }
+
 // The median over a trench run's stations of the surface on the centre line above the original
 // surface (NaN when the summary has none: runs made before it was written).
 double median_centre_height_mm(const json& run) {
@@ -251,19 +285,13 @@ ValidationPlan load_validation_plan(const std::string& path) {
 
 std::string trench_run_text(const ValidationPlan& plan, const ValidationVariant* variant, int bin) {
   if (bin < 0 || (bin > 0 && variant)) throw std::invalid_argument("trench_run_text: bins are of the main run, r >= 0");
-  toml::table t;
-  try {
-    t = toml::parse(plan.trench_text, plan.trench_case);
-  } catch (const toml::parse_error& e) {
-    throw CaseError(plan.trench_case + ": " + std::string(e.description()));
-  }
-  cases::expand_includes(t, plan.trench_case);   // the run's case is self-contained
+  toml::table t = expanded_trench(plan);   // the run's case is self-contained
   if (variant) merge_into(t, variant->overrides);
   long long bin_seed = 0;
   if (bin > 0) {
     toml::table* sb = t["soil_bin"].as_table();
     if (!sb) throw CaseError(plan.trench_case + ": no [soil_bin] table (the bins of the field trench change its seed)");
-    bin_seed = (*sb)["seed"].value_or(1LL) + kTrenchBinSeedStep * bin;
+    bin_seed = soil_bin_seed(t) + kTrenchBinSeedStep * bin;
     sb->insert_or_assign("seed", bin_seed);
   }
   const fs::path dir = fs::absolute(fs::path(plan.trench_case)).parent_path();
@@ -423,12 +451,8 @@ json mean_lab_summary(const std::vector<json>& runs, const std::string& test, do
       put(m, k, mean_of([&](const json& r) { return dnum(r.value(k, json())); }));
     for (const auto& r : runs) resp.push_back(dnum(r.value("shear_strength_kPa", json::object()).value(vk, json())));
   }
-  double mu = 0, sd = 0;
-  for (double x : resp) mu += x / static_cast<double>(resp.size());
-  for (double x : resp) sd += (x - mu) * (x - mu);
-  sd = resp.size() > 1 ? std::sqrt(sd / static_cast<double>(resp.size() - 1)) : std::nan("");
   m["replicates"] = resp;
-  m["replicate_sd"] = num(sd);
+  m["replicate_sd"] = num(mean_sd(resp).sd);
   return m;
 }
 
@@ -452,7 +476,6 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
   // every bin produced it (a trench that opens in some bins only is not a prediction) and the mean
   // is within the bound; `decided` says whether the bound lies outside the mean's 95 % interval
   const std::vector<json> bins = in.trench_bins.empty() ? std::vector<json>{t} : in.trench_bins;
-  const double nb = static_cast<double>(bins.size());
   ojson field = ojson::array();
   bool field_ok = true;
   for (const Q& q : qs) {
@@ -463,18 +486,9 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
       per_bin.push_back(std::isfinite(e) ? ojson(e) : ojson(nullptr));
       if (std::isfinite(e)) x.push_back(e);
     }
-    double e = std::nan(""), sd = std::nan(""), se = std::nan("");
-    if (!x.empty()) {
-      e = 0;
-      for (double xi : x) e += xi / static_cast<double>(x.size());
-      if (x.size() > 1) {
-        double ss = 0;
-        for (double xi : x) ss += (xi - e) * (xi - e);
-        sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
-        se = sd / std::sqrt(static_cast<double>(x.size()));
-      }
-    }
-    const bool every_bin = static_cast<double>(x.size()) == nb;
+    const auto [e, sd] = mean_sd(x);
+    const double se = sd / std::sqrt(static_cast<double>(x.size()));   // NaN with sd below two bins
+    const bool every_bin = x.size() == bins.size();
     const double err = (e - q.field) / q.field;
     const bool within = every_bin && std::isfinite(err) && std::abs(err) <= plan.field_bound;
     field_ok = field_ok && within;
@@ -649,7 +663,7 @@ ojson assemble_validation(const ValidationPlan& plan, const ValidationInputs& in
     conv_row(plan.variants[k].label, plan.variants[k].kind, in.variants[k]);
   v["convergence"] = conv;
   ojson fb = ojson::array();
-  const long long seed0 = toml::parse(plan.trench_text).at_path("soil_bin.seed").value_or(1LL);
+  const long long seed0 = soil_bin_seed(expanded_trench(plan));   // as trench_run_text numbers the bins
   for (std::size_t k = 0; k < bins.size(); ++k) {
     ojson row = {{"bin", k + 1}, {"soil_bin_seed", seed0 + kTrenchBinSeedStep * static_cast<long long>(k)}};
     row.update(trench_row(bins[k]));
