@@ -191,14 +191,16 @@ fs::path base_bin(const cases::TrenchCase& base, RunOutput& out) {
   return fs::absolute(bin_path);
 }
 
-// The replicate's bin: the base case's on seed + kReplicateSeedOffset, built into
-// OUT/soil_bin_replicate.bin (absolute path); `label` names its run.
-fs::path replicate_bin(const cases::TrenchCase& base, RunOutput& out, std::string& label) {
+// Replicate j's bin (j = 1, 2, ...): the base case's on seed + replicate_seed_offset(j), built
+// into OUT/soil_bin_replicate.bin (j = 1) or OUT/soil_bin_replicate_J.bin (absolute path); `label`
+// names its run.
+fs::path replicate_bin(const cases::TrenchCase& base, RunOutput& out, std::string& label, int j = 1) {
   dem::SoilBinSpec rs = base.spec;
-  rs.seed = base.spec.seed + kReplicateSeedOffset;
-  const fs::path path = fs::absolute(out.file("soil_bin_replicate.bin"));
+  rs.seed = base.spec.seed + replicate_seed_offset(j);
+  const std::string file = j == 1 ? std::string("soil_bin_replicate.bin") : "soil_bin_replicate_" + std::to_string(j) + ".bin";
+  const fs::path path = fs::absolute(out.file(file));
   build_bin(rs, path, "replicate");
-  label = "replicate of the base model (bin seed " + std::to_string(rs.seed) + ")";
+  label = "replicate " + std::to_string(j) + " of the base model (bin seed " + std::to_string(rs.seed) + ")";
   return path;
 }
 
@@ -230,9 +232,14 @@ int run_diagnose_scalars(const DiagnoseOptions& o) {
                   [&](const coupling::TrenchRun& run, const coupling::TrenchResults& res) { r = scalar_sim(run, res, nominal); });
     return r;
   };
-  std::string label;
-  const fs::path rep_bin = replicate_bin(base, out, label);
-  const diagnosis::ScalarSim replicate = run_from({}, rep_bin, label);
+  std::vector<diagnosis::ScalarSim> replicates;
+  for (int j = 1; j < o.replicates; ++j) {
+    std::string label;
+    const fs::path rep_bin = replicate_bin(base, out, label, j);
+    replicates.push_back(run_from({}, rep_bin, label));
+    std::error_code ec;   // each replicate bin is used once: not kept beside the result
+    if (j > 1) fs::remove(rep_bin, ec);
+  }
 
   const diagnosis::CandidateOptions copt = candidate_options(base, o);
   diagnosis::Recording none;   // no trace: the candidates' placement sees nothing located and no speed column
@@ -240,8 +247,8 @@ int run_diagnose_scalars(const DiagnoseOptions& o) {
   none.conditions.nominal_speed = rec.nominal_speed;
   const auto candidates = diagnosis::default_candidates(none, copt);
   diagnosis::ScalarDiagnosis d = diagnosis::diagnose_scalars(
-      rec, [&](const std::vector<diagnosis::EffectSetting>& s) { return run_from(s, bin, ""); }, replicate, candidates);
-  d.simulations += 1;   // the replicate
+      rec, [&](const std::vector<diagnosis::EffectSetting>& s) { return run_from(s, bin, ""); }, replicates, candidates);
+  d.simulations += static_cast<int>(replicates.size());   // the replicates
   d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   write_file_atomic(out.file("diagnosis.json"), diagnosis::scalar_diagnosis_json(rec, d));
   write_file_atomic(out.file("REPORT.md"), diagnosis::scalar_diagnosis_report_md(rec, d));
@@ -259,7 +266,14 @@ int run_diagnose(const DiagnoseOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   if (o.case_path.empty() || o.recording_dir.empty() || o.out_dir.empty())
     throw std::invalid_argument("diagnose: --case, --recording and --out are required");
+  if (o.replicates < 2)
+    throw std::invalid_argument("diagnose: --replicates must be at least 2 (the base run and one replicate), got " +
+                                std::to_string(o.replicates));
   if (diagnosis::is_scalar_recording(o.recording_dir)) return run_diagnose_scalars(o);
+  if (o.replicates != 2)
+    throw std::invalid_argument("diagnose: --replicates " + std::to_string(o.replicates) +
+                                ": only a scalar recording takes more than one replicate (a recording with a trace uses one, "
+                                "the null of its residual; " + o.recording_dir + " has a trace)");
   const diagnosis::Recording rec = diagnosis::load_recording(o.recording_dir);
   std::string source;
   const cases::TrenchCase base = load_base(o, rec.conditions.nominal_speed, rec.conditions.depth, source);
@@ -329,6 +343,10 @@ void register_diagnose(CLI::App& app) {
   sub->add_option("--effects", o->effects, "candidate effects to consider (default: all registered)")->delimiter(',');
   sub->add_option("--threads", o->threads, "override [soil_bin] threads")->check(CLI::Range(1, 256));
   sub->add_option("--max-rounds", o->max_rounds, "rounds of screening and fitting")->check(CLI::Range(1, 10));
+  sub->add_option("--replicates", o->replicates,
+                  "scalar recordings: realizations of the base model, the base run included (K - 1 replicate bins of seeds "
+                  "base + 500, 1500, ...); K >= 3 compares the recording with their mean, against its standard error")
+      ->check(CLI::Range(2, 64));
   sub->add_flag("!--no-replicate", o->replicate,
                 "estimate the noise from the base residual itself instead of from a replicate of the base model on a "
                 "bin of another seed (saves a bin and a run; the residual's own estimate is poor for DEM drafts)");

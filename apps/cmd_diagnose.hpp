@@ -14,6 +14,9 @@ namespace trench::apps {
 // base + kReplicateSeedOffset (OUT/soil_bin_replicate.bin; synthesize uses base + 1000 + S, so
 // the two never share a seed) carries one more run of the base model: the difference of the two
 // realizations is the null against which mismatches are judged (DiagnosisOptions::replicate).
+// For a scalar recording --replicates K runs the base model on K - 1 replicate bins (seeds base +
+// replicate_seed_offset(j)) and compares the recording with the mean of the K realizations
+// (diagnosis/scalars.hpp).
 void register_diagnose(CLI::App& app);
 
 struct DiagnoseOptions {
@@ -22,7 +25,11 @@ struct DiagnoseOptions {
   int threads = 0;
   int max_rounds = 4;
   bool replicate = true;
+  int replicates = 2;                 // scalar recordings: K realizations of the base model (>= 2)
 };
 constexpr unsigned kReplicateSeedOffset = 500;
+// Replicate j's bin seed offset (j >= 1): 500, 1500, 2500, ... The validation's trench bins (base +
+// 1000 r) never share one; synthesize's (base + 1000 + S) only for S = 500, 1500, ...
+constexpr unsigned replicate_seed_offset(int j) { return kReplicateSeedOffset + 1000u * static_cast<unsigned>(j - 1); }
 int run_diagnose(const DiagnoseOptions& o);
 }  // namespace trench::apps

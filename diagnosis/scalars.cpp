@@ -1,6 +1,7 @@
 #include "diagnosis/scalars.hpp"
 
 #include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -68,45 +69,100 @@ double misfit(const std::vector<ScalarMismatch>& mm, const std::map<std::string,
 
 ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulator& simulate, const ScalarSim& replicate,
                                  const std::vector<CandidateSpec>& candidates, const ScalarDiagnosisOptions& options) {
+  return diagnose_scalars(rec, simulate, std::vector<ScalarSim>{replicate}, candidates, options);
+}
+
+ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulator& simulate,
+                                 const std::vector<ScalarSim>& replicates, const std::vector<CandidateSpec>& candidates,
+                                 const ScalarDiagnosisOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (rec.quantities.empty()) throw std::invalid_argument("diagnose_scalars: the recording has no quantity");
+  if (replicates.empty()) throw std::invalid_argument("diagnose_scalars: at least one replicate of the base model is needed");
   ScalarDiagnosis d;
   const ScalarSim base = simulate({});
   ++d.simulations;
   for (const auto& q : rec.quantities)
     if (!base.q.count(q.key)) throw std::invalid_argument("diagnose_scalars: the simulation gives no '" + q.key + "'");
+  const int K = 1 + static_cast<int>(replicates.size());
+  d.realizations = K;
 
   // 1-2. noise and mismatches
   const double m = static_cast<double>(rec.quantities.size());
+  const double tail = options.alpha / (2.0 * m);   // two-sided, Bonferroni
   boost::math::normal_distribution<double> N01;
-  d.z_critical = boost::math::quantile(boost::math::complement(N01, options.alpha / (2.0 * m)));
+  d.z_critical = boost::math::quantile(boost::math::complement(N01, tail));
   for (const auto& q : rec.quantities) {
     ScalarMismatch mm;
     mm.key = q.key;
     mm.recorded = q.value;
     const ScalarValue& b = base.q.at(q.key);
-    mm.simulated = b.value;
-    mm.replicate = value_of(replicate, q.key);
-    mm.measured = std::isfinite(b.value);
+    mm.base_run = b.value;
+    mm.realizations.push_back(b.value);
+    for (const auto& r : replicates) mm.realizations.push_back(value_of(r, q.key));
+    for (double v : mm.realizations) mm.produced_in += std::isfinite(v) ? 1 : 0;
+    mm.replicate = mm.realizations[1];
     mm.n = b.n;
     mm.noise_within = std::isfinite(b.se) ? b.se : 0.0;
-    mm.noise_replicate = std::isfinite(mm.replicate) && mm.measured ? std::abs(b.value - mm.replicate) / std::sqrt(2.0) : 0.0;
-    const double model = std::max(mm.noise_within, mm.noise_replicate);
     const double sd = q.sd ? *q.sd : 0.0;
     d.recording_sd_given = d.recording_sd_given || q.sd.has_value();
+    mm.dof = std::numeric_limits<double>::infinity();
+    mm.sd_between = kNaN;
+    double model = 0;   // the model value's noise
+    if (K == 2) {
+      mm.measured = std::isfinite(b.value);
+      mm.simulated = b.value;
+      mm.noise_replicate = std::isfinite(mm.replicate) && mm.measured ? std::abs(b.value - mm.replicate) / std::sqrt(2.0) : 0.0;
+      model = std::max(mm.noise_within, mm.noise_replicate);
+      mm.noise_one_run = model;
+    } else {
+      mm.measured = mm.produced_in == K;
+      mm.simulated = kNaN;
+      if (mm.measured) {
+        double mean = 0;
+        for (double v : mm.realizations) mean += v;
+        mean /= K;
+        double ss = 0;
+        for (double v : mm.realizations) ss += (v - mean) * (v - mean);
+        mm.simulated = mean;
+        mm.sd_between = std::sqrt(ss / (K - 1));
+        mm.noise_replicate = mm.sd_between / std::sqrt(static_cast<double>(K));
+        model = mm.noise_replicate;
+        mm.noise_one_run = mm.sd_between;   // measured directly: one run's value scatters by s
+        const double a = model * model, bb = sd * sd;
+        if (a > 0) mm.dof = (K - 1) * (a + bb) * (a + bb) / (a * a);
+      }
+    }
     mm.noise = std::sqrt(model * model + sd * sd);
+    mm.z_critical = d.z_critical;
+    if (std::isfinite(mm.dof)) {
+      boost::math::students_t_distribution<double> T(mm.dof);
+      mm.z_critical = boost::math::quantile(boost::math::complement(T, tail));
+    }
     if (mm.measured) {
-      mm.residual = q.value - b.value;
+      mm.residual = q.value - mm.simulated;
       mm.relative = -mm.residual / q.value;   // simulated relative to recorded: (sim - rec) / rec
       mm.z = mm.noise > 0 ? mm.residual / mm.noise : kNaN;   // no noise estimate (one station, no replicate): unknown
-      mm.significant = std::isfinite(mm.z) && std::abs(mm.z) > d.z_critical;
+      mm.significant = std::isfinite(mm.z) && std::abs(mm.z) > mm.z_critical;
     } else {
       mm.residual = mm.relative = mm.z = kNaN;
       mm.significant = true;   // a mismatch of kind
     }
     d.mismatches.push_back(mm);
   }
-  d.base_misfit = misfit(d.mismatches, values(base, rec));
+  // the model's values (K = 2: the base run; K >= 3: the realizations' means)
+  std::map<std::string, double> model_values;
+  for (const auto& mm : d.mismatches) model_values[mm.key] = mm.simulated;
+  // a run on the base bin, as the model's value plus its paired change from the base run
+  auto shifted = [&](const std::map<std::string, double>& run) {
+    std::map<std::string, double> out;
+    for (const auto& mm : d.mismatches) {
+      const auto it = run.find(mm.key);
+      const double v = it == run.end() ? kNaN : it->second;
+      out[mm.key] = std::isfinite(mm.simulated) && std::isfinite(mm.base_run) && std::isfinite(v) ? mm.simulated + (v - mm.base_run) : kNaN;
+    }
+    return out;
+  };
+  d.base_misfit = misfit(d.mismatches, model_values);
 
   // the primary quantity: the draft when recorded and produced, else the produced one with the largest |z|
   const ScalarMismatch* primary = nullptr;
@@ -158,15 +214,16 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     ++d.simulations;
     sc.screened = true;
     sc.at_probe = values(at, rec);
-    const double dp = sc.at_probe[primary->key] - primary->simulated;
+    const double dp = sc.at_probe[primary->key] - primary->base_run;   // paired: the same bin
     if (!std::isfinite(dp)) {
       rule_out("its probe run (" + c.magnitude + " = " + fmt("%.4g", sc.probe) + ") does not produce the " +
                info(primary->key).words);
       continue;
     }
-    if (std::abs(dp) < primary->noise) {
+    if (std::abs(dp) < primary->noise_one_run) {
       rule_out("its change of the " + std::string(info(primary->key).words) + " at the probe (" + fmt("%+.4g", dp) + " " +
-               info(primary->key).unit + ") is within the noise (" + fmt("%.4g", primary->noise) + "): these data cannot see it");
+               info(primary->key).unit + ") is within the noise of one run (" + fmt("%.4g", primary->noise_one_run) +
+               "): these data cannot see it");
       continue;
     }
     sc.scale = primary->residual / dp;
@@ -181,8 +238,8 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
       continue;
     }
     for (const auto& mm : d.mismatches) {
-      const double b = mm.simulated, p = sc.at_probe[mm.key];
-      sc.predicted[mm.key] = std::isfinite(b) && std::isfinite(p) ? b + sc.scale * (p - b) : kNaN;
+      const double b = mm.base_run, p = sc.at_probe[mm.key];
+      sc.predicted[mm.key] = std::isfinite(mm.simulated) && std::isfinite(b) && std::isfinite(p) ? mm.simulated + sc.scale * (p - b) : kNaN;
     }
     sc.predicted_misfit = misfit(d.mismatches, sc.predicted);
     sc.consistent = true;
@@ -205,7 +262,7 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     c.at_needed = values(simulate({s}), rec);
     ++d.simulations;
     c.checked = true;
-    c.checked_misfit = misfit(d.mismatches, c.at_needed);
+    c.checked_misfit = misfit(d.mismatches, shifted(c.at_needed));
     d.log.push_back(c.effect + ": checked at " + c.magnitude + " = " + fmt("%.4g", c.needed) + ": misfit " +
                     fmt("%.3g", d.base_misfit) + " -> " + fmt("%.3g", c.checked_misfit));
   }
@@ -214,7 +271,12 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
   for (const auto& mm : d.mismatches) {
     const KeyInfo& k = info(mm.key);
     if (!mm.measured) {
-      d.conclusions.push_back("The " + std::string(k.words) + " is not produced by the model (recorded " + value_text(mm.key, mm.recorded) +
+      const std::string where =
+          mm.produced_in == 0 ? std::string(d.realizations > 2 ? " in any of the " + std::to_string(d.realizations) + " realizations" : "")
+                              : " in every realization (only " + std::to_string(mm.produced_in) + " of " + std::to_string(d.realizations) +
+                                    " produce it, so it is not a prediction of the model)";
+      d.conclusions.push_back("The " + std::string(k.words) + " is not produced by the model" + where + " (recorded " +
+                              value_text(mm.key, mm.recorded) +
                               "): a mismatch of kind, not of degree (for the width and ridge: no trench opened at any station).");
     } else if (!std::isfinite(mm.z)) {
       d.conclusions.push_back("The " + std::string(k.words) + " is " + fmt("%.1f", 100 * std::abs(mm.relative)) + " % " +
@@ -224,10 +286,16 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     } else {
       d.conclusions.push_back(
           "The " + std::string(k.words) + " is " + fmt("%.1f", 100 * std::abs(mm.relative)) + " % " + (mm.relative > 0 ? "high" : "low") +
-          " in the model (" + value_text(mm.key, mm.simulated) + " against " + value_text(mm.key, mm.recorded) + "; z = " +
-          fmt("%.1f", mm.z) + " against a noise of " + fmt(k.f, mm.noise) + " " + k.unit + ", " +
-          (mm.significant ? "significant" : "within the noise") + " at " + fmt("%.2g", options.alpha) + " over the " +
-          std::to_string(d.mismatches.size()) + " quantities" + (d.recording_sd_given ? "" : "; the recording gives no scatter, so the noise is the model's alone and the z is an upper bound") + ").");
+          " in the model (" + value_text(mm.key, mm.simulated) +
+          (d.realizations > 2 ? ", the mean of " + std::to_string(d.realizations) + " realizations on bins of different seeds, sd " +
+                                    fmt(k.f, mm.sd_between) + " " + k.unit + " between them"
+                              : std::string()) +
+          " against " + value_text(mm.key, mm.recorded) + "; z = " + fmt("%.1f", mm.z) + " against a noise of " + fmt(k.f, mm.noise) +
+          " " + k.unit + (d.realizations > 2 ? " (the standard error of the mean" + std::string(d.recording_sd_given ? " and the recording's sd" : "") + ")" : std::string()) +
+          ", " + (mm.significant ? "significant" : "within the noise") + " at " + fmt("%.2g", options.alpha) + " over the " +
+          std::to_string(d.mismatches.size()) + " quantities" +
+          (std::isfinite(mm.dof) ? " (Student's t, " + fmt("%.1f", mm.dof) + " degrees of freedom: |z| > " + fmt("%.2f", mm.z_critical) + ")" : std::string()) +
+          (d.recording_sd_given ? "" : "; the recording gives no scatter, so the noise is the model's alone and the z is an upper bound") + ").");
     }
   }
   int consistent = 0;
@@ -301,15 +369,27 @@ std::string scalar_diagnosis_json(const ScalarRecording& rec, const ScalarDiagno
   ordered_json j;
   j["recording"] = {{"name", rec.name}, {"source", rec.source}, {"kind", "scalar"}};
   ordered_json mm = ordered_json::array();
-  for (const auto& m : d.mismatches)
+  for (const auto& m : d.mismatches) {
     mm.push_back({{"quantity", m.key},       {"recorded", m.recorded},       {"simulated", num(m.simulated)},
                   {"replicate", num(m.replicate)}, {"residual", num(m.residual)}, {"relative", num(m.relative)},
                   {"noise", m.noise},        {"noise_within_run", m.noise_within}, {"noise_replicate", m.noise_replicate},
                   {"z", num(m.z)},           {"produced", m.measured},       {"significant", m.significant},
                   {"samples_or_stations", m.n}});
+    ordered_json& o = mm.back();
+    o["base_run"] = num(m.base_run);
+    ordered_json rv = ordered_json::array();
+    for (double v : m.realizations) rv.push_back(num(v));
+    o["realizations"] = rv;
+    o["produced_in"] = m.produced_in;
+    o["sd_between_realizations"] = num(m.sd_between);
+    o["noise_one_run"] = m.noise_one_run;
+    o["dof"] = num(m.dof);   // null: infinite (normal quantile)
+    o["z_critical"] = m.z_critical;
+  }
   j["mismatches"] = mm;
   j["primary"] = d.primary;
   j["z_critical"] = d.z_critical;
+  j["realizations"] = d.realizations;
   j["recording_sd_given"] = d.recording_sd_given;
   j["accepted_effects"] = ordered_json::array();   // by design: see diagnosis/scalars.hpp, step 5
   ordered_json cons = ordered_json::array(), rej = ordered_json::array();
@@ -350,23 +430,44 @@ std::string scalar_diagnosis_report_md(const ScalarRecording& rec, const ScalarD
   m << "A scalar recording gives " << d.mismatches.size()
     << " number(s) and no force trace or profiles, so this diagnosis cannot locate along the track or hold data out; it says "
        "which candidates could explain the numbers and which cannot (diagnosis/scalars.hpp). "
-    << d.simulations << " simulation(s), the replicate included, " << fmt("%.0f", d.seconds) << " s.\n\n";
+    << d.simulations << " simulation(s), "
+    << (d.realizations > 2 ? "the " + std::to_string(d.realizations - 1) + " replicates included" : std::string("the replicate included"))
+    << ", " << fmt("%.0f", d.seconds) << " s.\n\n";
   m << "## What the numbers say\n\n";
   for (const auto& c : d.conclusions) m << "- " << c << "\n";
-  m << "\n## Quantities\n\n| quantity | recorded | model | replicate (other bin) | model − recorded | noise (within run / replicate) | z | significant |\n"
+  const bool ens = d.realizations > 2;
+  m << "\n## Quantities\n\n| quantity | recorded | model" << (ens ? " (mean of " + std::to_string(d.realizations) + " realizations)" : std::string())
+    << " | " << (ens ? "sd between realizations" : "replicate (other bin)") << " | model − recorded | noise ("
+    << (ens ? "within run / standard error of the mean" : "within run / replicate") << ") | z | significant |\n"
        "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& x : d.mismatches) {
     const KeyInfo& k = info(x.key);
     const std::string n = x.key == "draft_force_N" ? " (" + std::to_string(x.n) + " samples)" : " (" + std::to_string(x.n) + " station(s))";
     m << "| " << k.words << " | " << value_text(x.key, x.recorded) << " | " << value_text(x.key, x.simulated) << n << " | "
-      << value_text(x.key, x.replicate) << " | "
+      << (ens ? (x.measured ? fmt(k.f, x.sd_between) + " " + k.unit : "produced in " + std::to_string(x.produced_in) + " of " + std::to_string(d.realizations))
+              : value_text(x.key, x.replicate)) << " | "
       << (x.measured ? fmt("%+.1f %%", 100 * x.relative) : std::string("of kind")) << " | " << fmt(k.f, x.noise) << " " << k.unit
       << " (" << fmt(k.f, x.noise_within) << " / " << fmt(k.f, x.noise_replicate) << ") | "
       << (x.measured && std::isfinite(x.z) ? fmt("%.1f", x.z) : std::string("—")) << " | "
       << (x.significant ? "yes" : (x.measured && !std::isfinite(x.z) ? "not tested (no noise estimate)" : "no")) << " |\n";
   }
-  m << "\nSignificance: |z| > " << fmt("%.2f", d.z_critical) << " (two-sided, Bonferroni over the quantities)."
-    << (d.recording_sd_given ? "" : " The recording gives no scatter: the noise is the model's own only.") << "\n\n";
+  if (ens) {
+    m << "\nThe realizations (the base run's bin first, then the replicates' bins):\n\n";
+    for (const auto& x : d.mismatches) {
+      std::string v;
+      for (double r : x.realizations) v += (v.empty() ? "" : ", ") + (std::isfinite(r) ? fmt(info(x.key).f, r) : std::string("—"));
+      m << "- " << info(x.key).words << ": " << v << " " << info(x.key).unit << "\n";
+    }
+    m << "\nSignificance: |z| above the two-sided Student's t quantile (Bonferroni over the quantities; degrees of freedom "
+         "from the realizations, Welch–Satterthwaite with the recording's sd): ";
+    std::string th;
+    for (const auto& x : d.mismatches)
+      if (x.measured) th += (th.empty() ? "" : ", ") + std::string(info(x.key).words) + " " + fmt("%.2f", x.z_critical);
+    m << (th.empty() ? std::string("no quantity produced") : th) << ".";
+  } else {
+    m << "\nSignificance: |z| > " << fmt("%.2f", d.z_critical) << " (two-sided, Bonferroni over the quantities).";
+  }
+  m << (d.recording_sd_given ? "" : " The recording gives no scatter: the noise is the model's own only.") << "\n\n";
   m << "## Candidates\n\n| effect | status | probe → " << (d.primary.empty() ? std::string("primary") : info(d.primary).words)
     << " | magnitude that would match | predicted at it | checked at it | why not |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& c : d.candidates) {

@@ -118,6 +118,21 @@ void check_concealed(const std::string& nn, const std::vector<std::string>& only
 }  // namespace
 
 #ifndef TRENCH_VALIDATION
+// --replicates: fewer than two realizations, or more than one replicate for a recording with a
+// trace, is refused before anything runs.
+TEST_CASE("diagnose_replicates_option_is_checked", "[diagnosis][concealed]") {
+  TempDir d;
+  trench::apps::DiagnoseOptions o;
+  o.case_path = (kRoot / "cases" / "diagnosis_small.toml").string();
+  o.recording_dir = (kRoot / "cases" / "concealed" / "rec_08").string();
+  o.out_dir = (d.path / "out").string();
+  o.replicates = 1;
+  CHECK_THROWS_WITH(trench::apps::run_diagnose(o), Catch::Contains("--replicates must be at least 2"));
+  o.replicates = 3;
+  CHECK_THROWS_WITH(trench::apps::run_diagnose(o), Catch::Contains("only a scalar recording takes more than one replicate"));
+  CHECK_FALSE(fs::exists(d.path / "out"));
+}
+
 // CI scale: a recording with no hidden effect gives no accepted effect (two bins and two runs
 // when nothing is located, about 1.5 minutes on one core).
 TEST_CASE("concealed_ci_no_effect_accepts_nothing", "[diagnosis][concealed]") { check_concealed("08"); }

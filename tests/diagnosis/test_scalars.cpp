@@ -274,3 +274,98 @@ TEST_CASE("scalar diagnosis: a magnitude on the other side of none is extrapolat
   CHECK(c.at_needed.at("draft_force_N") == Approx(1500));
   CHECK(d.simulations == 3);
 }
+
+// K >= 3 realizations: the model's value is their mean, its noise the mean's standard error, the
+// threshold Student's t; probes on the base run's bin are paired changes added to that mean.
+TEST_CASE("scalar diagnosis: several realizations give the mean, its standard error and a t threshold", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"draft_force_N", 1500.0, std::nullopt}};
+  Toy toy;   // the base run: 2000 N
+  std::vector<ScalarSim> reps(3);
+  const double r[3] = {2100, 2200, 2300};
+  for (int k = 0; k < 3; ++k) reps[k].q["draft_force_N"] = {r[k], 20.0, 300};
+  const ScalarDiagnosis d = diagnose_scalars(rec, [&](const std::vector<EffectSetting>& s) { return toy(s); }, reps,
+                                             {cand("soft", 0.5, 0.1, 5), cand("invisible", 3, 0.1, 5)});
+  REQUIRE(d.mismatches.size() == 1);
+  const ScalarMismatch& m = d.mismatches[0];
+  CHECK(d.realizations == 4);
+  CHECK(m.base_run == Approx(2000));
+  CHECK(m.simulated == Approx(2150));                       // the mean of 2000, 2100, 2200, 2300
+  const double s = std::sqrt((150.0 * 150 + 50 * 50 + 50 * 50 + 150 * 150) / 3);   // 129.1 N
+  CHECK(m.sd_between == Approx(s));
+  CHECK(m.noise == Approx(s / 2));                           // s / sqrt 4; the within-run 20 N is part of s
+  CHECK(m.noise_one_run == Approx(s));
+  CHECK(m.dof == Approx(3));
+  CHECK(m.z_critical == Approx(3.182).epsilon(1e-3));       // t(0.975, 3), one quantity
+  CHECK(m.z == Approx(-650 / (s / 2)));
+  CHECK(m.significant);
+  REQUIRE(d.candidates.size() == 2);
+  // soft: the probe's paired change is -1000 N on the base bin, so 0.65 of it (f = 0.675) matches
+  const ScalarCandidate& soft = d.candidates[0].effect == "soft" ? d.candidates[0] : d.candidates[1];
+  const ScalarCandidate& inv = d.candidates[0].effect == "soft" ? d.candidates[1] : d.candidates[0];
+  REQUIRE(soft.consistent);
+  CHECK(soft.needed == Approx(0.675));
+  CHECK(soft.predicted.at("draft_force_N") == Approx(1500));
+  REQUIRE(soft.checked);
+  CHECK(soft.at_needed.at("draft_force_N") == Approx(1350));   // the run itself, on the base bin
+  CHECK(soft.checked_misfit == Approx(0).margin(1e-9));         // 2150 + (1350 - 2000)
+  // invisible: -10 N at its probe, within one run's scatter (129 N), though above the mean's
+  CHECK_THAT(inv.why, Contains("within the noise of one run"));
+  std::string all;
+  for (const auto& c : d.conclusions) all += c + "\n";
+  CHECK_THAT(all, Contains("the mean of 4 realizations"));
+  CHECK_THAT(all, Contains("Student's t, 3.0 degrees of freedom"));
+  const nlohmann::json j = nlohmann::json::parse(scalar_diagnosis_json(rec, d));
+  CHECK(j["realizations"] == 4);
+  CHECK(j["mismatches"][0]["realizations"].size() == 4);
+  CHECK(j["mismatches"][0]["dof"].get<double>() == Approx(3));
+  const std::string md = scalar_diagnosis_report_md(rec, d);
+  CHECK_THAT(md, Contains("mean of 4 realizations"));
+  CHECK_THAT(md, Contains("2000, 2100, 2200, 2300 N"));
+  CHECK_THAT(md, Contains("3 replicates included"));
+}
+
+TEST_CASE("scalar diagnosis: with a recording sd the degrees of freedom follow Welch-Satterthwaite; a quantity some realizations lack is not produced",
+          "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"draft_force_N", 1500.0, 50.0}, {"trench_width_mm", 250.0, std::nullopt}};
+  auto sim = [](const std::vector<EffectSetting>&) {
+    ScalarSim r;
+    r.q["draft_force_N"] = {2000, 20.0, 300};
+    r.q["trench_width_mm"] = {200, 5, 5};
+    return r;
+  };
+  std::vector<ScalarSim> reps(3);
+  const double r[3] = {2100, 2200, 2300};
+  const double w[3] = {NAN, 210, NAN};
+  for (int k = 0; k < 3; ++k) {
+    reps[k].q["draft_force_N"] = {r[k], 20.0, 300};
+    reps[k].q["trench_width_mm"] = {w[k], NAN, 0};
+  }
+  const ScalarDiagnosis d = diagnose_scalars(rec, sim, reps, {});
+  REQUIRE(d.mismatches.size() == 2);
+  const ScalarMismatch& m = d.mismatches[0];
+  const double a = 129.0994 * 129.0994 / 4, b = 50.0 * 50.0;
+  CHECK(m.noise == Approx(std::sqrt(a + b)).epsilon(1e-5));
+  CHECK(m.dof == Approx(3 * (a + b) * (a + b) / (a * a)).epsilon(1e-5));   // 7.68
+  CHECK(m.z_critical < 3.182);                                               // more dof than 3
+  CHECK(m.z_critical > 2.241);                                               // fewer than the normal's (Bonferroni over 2)
+  const ScalarMismatch& wm = d.mismatches[1];
+  CHECK(wm.produced_in == 2);
+  CHECK_FALSE(wm.measured);                  // 2 of 4 realizations open a trench: not a prediction
+  CHECK(wm.significant);                     // a mismatch of kind
+  std::string all;
+  for (const auto& c : d.conclusions) all += c + "\n";
+  CHECK_THAT(all, Contains("only 2 of 4 produce it"));
+}
+
+TEST_CASE("scalar diagnosis: no replicate is refused", "[diagnosis][scalars]") {
+  ScalarRecording rec;
+  rec.name = "toy";
+  rec.quantities = {{"draft_force_N", 1500.0, std::nullopt}};
+  Toy toy;
+  CHECK_THROWS_AS(diagnose_scalars(rec, [&](const std::vector<EffectSetting>& s) { return toy(s); }, std::vector<ScalarSim>{}, {}),
+                  std::invalid_argument);
+}
