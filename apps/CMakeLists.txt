@@ -24,7 +24,7 @@ endif()
 # The trench run (issue #4): case reader and run command, and its pictures (the only app code
 # that calls viz_offscreen/).
 # `synthesize` (issue #7) reuses the run (run_trench_job) and the diagnosis effects and recordings.
-add_library(trench_apps_trench STATIC trench_case.cpp cmd_trench.cpp trench_pictures.cpp cmd_synthesize.cpp cmd_diagnose.cpp)
+add_library(trench_apps_trench STATIC trench_case.cpp cmd_trench.cpp trench_pictures.cpp cmd_synthesize.cpp cmd_diagnose.cpp diagnose_pictures.cpp)
 target_link_libraries(trench_apps_trench PUBLIC trench_apps_core trench_coupling trench_diagnosis trench_viz CLI11::CLI11)
 
 set(CLI_SOURCES main.cpp cmd_scene.cpp cmd_bench.cpp cmd_doe.cpp)

@@ -12,6 +12,7 @@
 
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/cmd_trench.hpp"
+#include "apps/diagnose_pictures.hpp"
 #include "apps/run_output.hpp"
 #include "apps/trench_case.hpp"
 #include "coupling/measurements.hpp"
@@ -320,8 +321,12 @@ int run_diagnose(const DiagnoseOptions& o) {
   }
   const diagnosis::Diagnosis d = diagnosis::diagnose(rec, simulate, candidates, dopt);
 
+  DiagnosisPictures pics;
+  if (o.pictures) pics = draw_diagnosis_pictures(out.dir(), rec, d);
+  else pics.skipped = "--no-pictures";
+  if (!pics.skipped.empty()) std::fprintf(stderr, "diagnose: pictures: %s\n", pics.skipped.c_str());
   write_file_atomic(out.file("diagnosis.json"), diagnosis::diagnosis_json(rec, d));
-  write_file_atomic(out.file("REPORT.md"), diagnosis::diagnosis_report_md(rec, d));
+  write_file_atomic(out.file("REPORT.md"), diagnosis::diagnosis_report_md(rec, d) + diagnosis_pictures_md(pics));
   write_file_atomic(out.file("fit.csv"), fit_csv(rec, d));
   out.commit();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -350,7 +355,11 @@ void register_diagnose(CLI::App& app) {
   sub->add_flag("!--no-replicate", o->replicate,
                 "estimate the noise from the base residual itself instead of from a replicate of the base model on a "
                 "bin of another seed (saves a bin and a run; the residual's own estimate is poor for DEM drafts)");
-  sub->callback([o] { exit_code() = run_diagnose(*o); });
+  sub->add_flag("!--no-pictures", o->pictures, "do not draw draft.png, draft_residual.png, profile.png, profile_residual.png");
+  sub->callback([o] {
+    if (o->pictures && !diagnosis::is_scalar_recording(o->recording_dir)) diagnose_reexec_under_xvfb_if_needed();
+    exit_code() = run_diagnose(*o);
+  });
 }
 
 }  // namespace trench::apps

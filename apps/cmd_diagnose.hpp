@@ -9,7 +9,9 @@ namespace trench::apps {
 // with the trench run as the simulator. The base case's soil bin is built once (or taken from its
 // soil_bin_file) and saved in OUT/soil_bin.bin; every candidate simulation loads it, so the
 // differences between runs come from the effects. Writes OUT/diagnosis.json, OUT/REPORT.md,
-// OUT/fit.csv (recording, base and fitted model along travel and across the stations) and each
+// OUT/fit.csv (recording, base and fitted model along travel and across the stations), the PNGs of
+// apps/diagnose_pictures.hpp (unless --no-pictures; skipped, with the reason in REPORT.md, without
+// an X display) and each
 // simulation's run folder under OUT/runs/. Unless --no-replicate, a second bin of seed
 // base + kReplicateSeedOffset (OUT/soil_bin_replicate.bin; synthesize uses base + 1000 + S, so
 // the two never share a seed) carries one more run of the base model: the difference of the two
@@ -26,6 +28,7 @@ struct DiagnoseOptions {
   int max_rounds = 4;
   bool replicate = true;
   int replicates = 2;                 // scalar recordings: K realizations of the base model (>= 2)
+  bool pictures = true;               // trace recordings: draft.png, draft_residual.png, profile.png, profile_residual.png
 };
 constexpr unsigned kReplicateSeedOffset = 500;
 // Replicate j's bin seed offset (j >= 1): 500, 1500, 2500, ... The validation's trench bins (base +

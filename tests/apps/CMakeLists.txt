@@ -28,6 +28,8 @@ if(TARGET trench_apps_trench AND TARGET trench_viz)
   trench_add_test(trench_e2e_tests SOURCES test_trench_e2e.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench trench_viz)
   trench_add_test(trench_validation_tests SOURCES test_trench_e2e.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench trench_viz LABELS validation)
   target_compile_definitions(trench_validation_tests PRIVATE TRENCH_VALIDATION=1)
+  # the diagnosis pictures (issue #7, apps/diagnose_pictures.cpp) on a synthetic diagnosis
+  trench_add_test(diagnose_pictures_tests SOURCES test_diagnose_pictures.cpp LIBS trench_apps_trench trench_viz LABELS viz)
   # `validate` (issue #6): the plan, the derived case texts, the comparison and its checks, and the
   # trench case's include, on synthetic summaries (no DEM).
   trench_add_test(validate_tests SOURCES test_validate.cpp ${PROJECT_SOURCE_DIR}/apps/validate.cpp
