@@ -270,7 +270,14 @@ int run_diagnose(const DiagnoseOptions& o) {
   if (o.replicates < 2)
     throw std::invalid_argument("diagnose: --replicates must be at least 2 (the base run and one replicate), got " +
                                 std::to_string(o.replicates));
-  if (diagnosis::is_scalar_recording(o.recording_dir)) return run_diagnose_scalars(o);
+  if (o.ensemble < 1 || o.ensemble > 16)
+    throw std::invalid_argument("diagnose: --ensemble must lie in [1, 16], got " + std::to_string(o.ensemble));
+  if (diagnosis::is_scalar_recording(o.recording_dir)) {
+    if (o.ensemble != 1)
+      throw std::invalid_argument("diagnose: --ensemble is for recordings with a trace; a scalar recording (" + o.recording_dir +
+                                  ") takes --replicates");
+    return run_diagnose_scalars(o);
+  }
   if (o.replicates != 2)
     throw std::invalid_argument("diagnose: --replicates " + std::to_string(o.replicates) +
                                 ": only a scalar recording takes more than one replicate (a recording with a trace uses one, "
@@ -298,10 +305,30 @@ int run_diagnose(const DiagnoseOptions& o) {
     return run_from(settings, bin_abs, "");
   };
 
+  // ensemble mode: K bins, every simulation the mean of one run on each, the base's K runs the null
+  std::vector<fs::path> bins{bin_abs};
+  std::vector<diagnosis::SimResult> members;
+  double ensemble_seconds = 0;
+  if (o.ensemble > 1) {
+    const auto e0 = std::chrono::steady_clock::now();
+    for (int j = 1; j < o.ensemble; ++j) {
+      std::string label;
+      bins.push_back(replicate_bin(base, out, label, j));
+    }
+    for (std::size_t j = 0; j < bins.size(); ++j)
+      members.push_back(run_from({}, bins[j], "base model, bin " + std::to_string(j + 1) + " of " + std::to_string(bins.size())));
+    ensemble_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - e0).count();
+    simulate = [&](const std::vector<diagnosis::EffectSetting>& settings) {
+      std::vector<diagnosis::SimResult> runs;
+      for (const fs::path& b : bins) runs.push_back(run_from(settings, b, ""));
+      return diagnosis::mean_result(runs);
+    };
+  }
+
   // 3. the replicate: the base model on a bin of another seed, for the noise of the comparison
   diagnosis::SimResult replicate;
   double replicate_seconds = 0;
-  if (o.replicate) {
+  if (o.replicate && o.ensemble == 1) {
     const auto r0 = std::chrono::steady_clock::now();
     std::string label;
     const fs::path rep_bin = replicate_bin(base, out, label);
@@ -315,7 +342,10 @@ int run_diagnose(const DiagnoseOptions& o) {
   for (const auto& s : skipped) std::fprintf(stderr, "diagnose: warning: effect '%s' has no candidate entry, skipped\n", s.c_str());
   diagnosis::DiagnosisOptions dopt;
   dopt.max_rounds = o.max_rounds;
-  if (o.replicate) {
+  if (o.ensemble > 1) {
+    dopt.ensemble = &members;
+    dopt.ensemble_seconds = ensemble_seconds;
+  } else if (o.replicate) {
     dopt.replicate = &replicate;
     dopt.replicate_seconds = replicate_seconds;
   }
@@ -352,6 +382,10 @@ void register_diagnose(CLI::App& app) {
                   "scalar recordings: realizations of the base model, the base run included (K - 1 replicate bins of seeds "
                   "base + 500, 1500, ...); K >= 3 compares the recording with their mean, against its standard error")
       ->check(CLI::Range(2, 64));
+  sub->add_option("--ensemble", o->ensemble,
+                  "recordings with a trace: every simulation is the mean of K runs on K bins (seeds base, base + 500, "
+                  "1500, ...), and the noise comes from the base runs' spread (K times the cost; default 1)")
+      ->check(CLI::Range(1, 16));
   sub->add_flag("!--no-replicate", o->replicate,
                 "estimate the noise from the base residual itself instead of from a replicate of the base model on a "
                 "bin of another seed (saves a bin and a run; the residual's own estimate is poor for DEM drafts)");

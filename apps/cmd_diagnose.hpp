@@ -28,6 +28,7 @@ struct DiagnoseOptions {
   int max_rounds = 4;
   bool replicate = true;
   int replicates = 2;                 // scalar recordings: K realizations of the base model (>= 2)
+  int ensemble = 1;                   // trace recordings: runs per simulation, on as many bins (>= 1)
   bool pictures = true;               // trace recordings: draft.png, draft_residual.png, profile.png, profile_residual.png
 };
 constexpr unsigned kReplicateSeedOffset = 500;

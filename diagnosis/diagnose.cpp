@@ -270,7 +270,115 @@ Fit1D fit_magnitude(Context& ctx, const std::vector<EffectSetting>& others, cons
   return F;
 }
 
+// value of the piecewise-linear (xs, ys) at q, xs non-decreasing; clamped to the ends
+double interp_at(const std::vector<double>& xs, const std::vector<double>& ys, double q) {
+  if (q <= xs.front()) return ys.front();
+  if (q >= xs.back()) return ys.back();
+  const auto it = std::upper_bound(xs.begin(), xs.end(), q);
+  const std::size_t j = static_cast<std::size_t>(it - xs.begin());
+  const double w = (q - xs[j - 1]) / (xs[j] - xs[j - 1]);
+  return ys[j - 1] + w * (ys[j] - ys[j - 1]);
+}
+
+// Ensemble mode's noise (DiagnosisOptions::ensemble): the draft's residual noise and the profile
+// point noise from the K members' spread about their mean.
+struct EnsembleNoise {
+  NoiseEstimate force;      // of recording - mean (sigma includes (1 + 1/K) and the measurement noise)
+  double profile = kNaN;    // m, one point's residual sd (NaN: fewer than 8 points)
+};
+EnsembleNoise ensemble_noise(const Recording& rec, const std::vector<SimResult>& members, const SimResult& mean) {
+  const double K = static_cast<double>(members.size());
+  const AlignedForce M = align_force(rec, mean.force);
+  std::vector<AlignedForce> A;
+  for (const SimResult& m : members) A.push_back(align_force(rec, m.force));
+  double ss = 0;
+  for (const AlignedForce& a : A)
+    for (std::size_t i = 0; i < a.size(); ++i) ss += (a.fx_sim[i] - M.fx_sim[i]) * (a.fx_sim[i] - M.fx_sim[i]);
+  const double s2 = ss / ((K - 1) * static_cast<double>(M.size()));   // one realization's variance
+  std::vector<double> diff(M.size()), res(M.size());
+  for (std::size_t i = 0; i < M.size(); ++i) {
+    diff[i] = A[1].fx_sim[i] - A[0].fx_sim[i];
+    res[i] = M.fx_rec[i] - M.fx_sim[i];
+  }
+  EnsembleNoise out;
+  out.force = estimate_noise_null(diff);   // its rho: the correlation of one realization's noise
+  double meas2 = 0;
+  if (rec.conditions.noise_force) {
+    meas2 = *rec.conditions.noise_force * *rec.conditions.noise_force;
+  } else {   // the white excess of the residual over what the model's own scatter carries there
+    const double wd = white_noise_sd(diff), wr = white_noise_sd(res);
+    meas2 = std::max(0.0, wr * wr - (1 + 1 / K) * wd * wd / 2);
+  }
+  out.force.sigma = std::sqrt(s2 * (1 + 1 / K) + meas2);
+  // profiles: the members' spread at every station point where all have a value
+  std::vector<std::vector<AlignedProfile>> P;
+  for (const SimResult& m : members) P.push_back(align_profiles(rec, m.profiles));
+  double ps = 0;
+  std::size_t cnt = 0;
+  for (std::size_t st = 0; st < P[0].size(); ++st)
+    for (std::size_t k = 0; k < P[0][st].z_sim.size(); ++k) {
+      double sum = 0;
+      bool all = true;
+      for (const auto& p : P) {
+        const double z = p[st].z_sim[k];
+        all = all && std::isfinite(z);
+        sum += z;
+      }
+      if (!all) continue;
+      const double mz = sum / K;
+      for (const auto& p : P) ps += (p[st].z_sim[k] - mz) * (p[st].z_sim[k] - mz);
+      ++cnt;
+    }
+  if (cnt >= 8) {
+    const double m = rec.conditions.noise_profile.value_or(0.0);
+    out.profile = std::sqrt(ps / ((K - 1) * static_cast<double>(cnt)) * (1 + 1 / K) + m * m);
+  }
+  return out;
+}
+
 }  // namespace
+
+SimResult mean_result(const std::vector<SimResult>& runs) {
+  if (runs.empty()) throw std::invalid_argument("mean_result: no runs");
+  const SimResult& f = runs.front();
+  if (f.force.x.size() < 2) throw std::invalid_argument("mean_result: the first run's trace has fewer than 2 samples");
+  SimResult out;
+  out.force.x = f.force.x;
+  out.force.fx.assign(f.force.x.size(), 0.0);
+  out.force.fz.assign(f.force.x.size(), 0.0);
+  const double K = static_cast<double>(runs.size());
+  for (const SimResult& r : runs) {
+    const bool same = r.force.x == f.force.x;
+    if (r.force.fx.size() != r.force.x.size() || r.force.fz.size() != r.force.x.size() || r.force.x.size() < 2)
+      throw std::invalid_argument("mean_result: a run's trace is malformed");
+    for (std::size_t i = 0; i < f.force.x.size(); ++i) {
+      out.force.fx[i] += (same ? r.force.fx[i] : interp_at(r.force.x, r.force.fx, f.force.x[i])) / K;
+      out.force.fz[i] += (same ? r.force.fz[i] : interp_at(r.force.x, r.force.fz, f.force.x[i])) / K;
+    }
+  }
+  for (std::size_t st = 0; st < f.profiles.size(); ++st) {
+    StationProfile p;
+    p.station_x = f.profiles[st].station_x;
+    p.y = f.profiles[st].y;
+    p.z.assign(p.y.size(), kNaN);
+    for (std::size_t k = 0; k < p.y.size(); ++k) {
+      double sum = 0;
+      int n = 0;
+      for (const SimResult& r : runs) {
+        if (r.profiles.size() != f.profiles.size() || std::abs(r.profiles[st].station_x - p.station_x) > limits::kStationTolerance ||
+            r.profiles[st].y.size() != p.y.size())
+          throw std::invalid_argument("mean_result: the runs' profiles differ in stations or points");
+        const double z = r.profiles[st].z[k];
+        if (std::isfinite(z)) { sum += z; ++n; }
+      }
+      if (n > 0) p.z[k] = sum / n;
+    }
+    out.profiles.push_back(std::move(p));
+  }
+  for (const SimResult& r : runs)
+    for (const auto& [k, v] : r.layer_draft) out.layer_draft[k] += v / K;
+  return out;
+}
 
 Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::vector<CandidateSpec>& candidates,
                    const DiagnosisOptions& opt) {
@@ -280,7 +388,16 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
 
   // 1. base
   std::vector<EffectSetting> current;
-  Samples cur = ctx.run(current, &D.base);
+  const bool ens = opt.ensemble != nullptr;
+  if (ens && opt.ensemble->size() < 2) throw std::invalid_argument("diagnose: an ensemble needs at least 2 realizations");
+  Samples cur;
+  if (ens) {
+    D.base = mean_result(*opt.ensemble);
+    cur = ctx.samples_of(D.base);
+    D.ensemble = static_cast<int>(opt.ensemble->size());
+  } else {
+    cur = ctx.run(current, &D.base);
+  }
   ctx.base_force = align_force(rec, D.base.force);
   const std::vector<AlignedProfile> bp = align_profiles(rec, D.base.profiles);
   for (std::size_t s = 0; s < bp.size(); ++s)
@@ -288,11 +405,13 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       ctx.z_rec.push_back(z);
       ctx.point_station.push_back(static_cast<int>(s));
     }
-  const NoiseEstimate nf = opt.replicate ? force_noise_from_replicate(rec, ctx.base_force,
-                                                                      align_force(rec, opt.replicate->force),
+  const EnsembleNoise en = ens ? ensemble_noise(rec, *opt.ensemble, D.base) : EnsembleNoise{};
+  const bool known_noise = ens || opt.replicate;
+  const NoiseEstimate nf = ens ? en.force
+                         : opt.replicate ? force_noise_from_replicate(rec, ctx.base_force, align_force(rec, opt.replicate->force),
                                                                       ForceComponent::fx)
                                          : force_residual_noise(rec, ctx.base_force, ForceComponent::fx);
-  D.noise_from_replicate = opt.replicate != nullptr;
+  D.noise_from_replicate = known_noise;
   ctx.sigma_f = nf.sigma;
   // the F tests' effective sample size uses the point estimate of the correlation (locating uses
   // its upper bound): the held-out test must pass as well, which keeps false acceptances rare
@@ -306,7 +425,9 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
   if (!std::isfinite(sp) && mp.y.size() >= 8) sp = profile_residual_noise(rec, mp).sigma;
   if (!std::isfinite(sp)) sp = rec.conditions.noise_profile.value_or(0.005);
   if (rec.conditions.noise_profile) sp = std::max(sp, *rec.conditions.noise_profile);
-  if (opt.replicate) {
+  if (ens) {
+    if (std::isfinite(en.profile)) sp = std::max(sp, en.profile);
+  } else if (opt.replicate) {
     // one point's null scatter: the RMS of replicate - base over the stations' points, with the
     // recording's measurement noise in quadrature
     double s2 = 0;
@@ -345,12 +466,13 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
     }
   }
   D.fit_before = summarize(rec, D.base, ctx, cur);
-  D.located_base = locate(rec, D.base, ctx.sigma_p, opt.replicate ? &nf : nullptr, opt.locate);
+  D.located_base = locate(rec, D.base, ctx.sigma_p, known_noise ? &nf : nullptr, opt.locate);
   D.log.push_back("base: chi2 " + fmt(D.fit_before.chi2, 5) + ", draft residual RMS " + fmt(D.fit_before.rms_fx) +
                   " N, profile residual RMS " + fmt(1e3 * D.fit_before.rms_profile) + " mm; noise sd " +
                   fmt(ctx.sigma_f) + " N (rho " + fmt(ctx.rho_f, 2) + "), " + fmt(1e3 * ctx.sigma_p) + " mm" +
-                  (opt.replicate ? " (from a replicate of the base model on a bin of another seed)"
-                                 : " (from the base residual itself)"));
+                  (ens ? " (from the spread of the base model's " + std::to_string(D.ensemble) + " realizations on bins of different seeds)"
+                   : opt.replicate ? " (from a replicate of the base model on a bin of another seed)"
+                                   : " (from the base residual itself)"));
 
   std::vector<const CandidateSpec*> pool;
   for (const CandidateSpec& c : candidates) pool.push_back(&c);
@@ -559,12 +681,13 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       D.log.push_back("round " + std::to_string(round + 1) + ": nothing accepted; stop");
       break;
     }
-    located = locate(rec, cur_result, ctx.sigma_p, opt.replicate ? &nf : nullptr, opt.locate);
+    located = locate(rec, cur_result, ctx.sigma_p, known_noise ? &nf : nullptr, opt.locate);
   }
   D.final_model = cur_result;
   D.fit_after = summarize(rec, cur_result, ctx, cur);
-  D.simulations = ctx.simulations + (opt.replicate ? 1 : 0);   // the replicate counts
-  D.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() + opt.replicate_seconds;
+  D.simulations = ctx.simulations + (ens || opt.replicate ? 1 : 0);   // the replicate (or the base ensemble) counts
+  D.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
+              (ens ? opt.ensemble_seconds : opt.replicate_seconds);
   return D;
 }
 
@@ -633,6 +756,8 @@ std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
                 {"profile_sd_mm", 1e3 * d.sigma_profile},
                 {"estimated_from", d.noise_from_replicate ? "replicate" : "residual"}};
   j["simulations"] = d.simulations;
+  j["runs_per_simulation"] = d.ensemble;
+  j["dem_runs"] = d.simulations * d.ensemble;
   j["seconds"] = d.seconds;
   j["log"] = d.log;
   return j.dump(2) + "\n";
@@ -645,7 +770,10 @@ std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
   if (d.located_base.force.regions.empty() && d.located_base.profile.regions.empty())
     os << "Nowhere significant: the base model's draft and profiles agree with the recording within its noise "
        << "(draft sd " << fmt(d.sigma_force) << " N, profile sd " << fmt(1e3 * d.sigma_profile) << " mm"
-       << (d.noise_from_replicate ? ", the scatter between two soil bins of the base model plus measurement noise" : "")
+       << (d.ensemble > 1 ? ", the scatter of one soil bin about the mean of the base model's " + std::to_string(d.ensemble) +
+                                 " bins plus measurement noise"
+           : d.noise_from_replicate ? std::string(", the scatter between two soil bins of the base model plus measurement noise")
+                                    : std::string())
        << ").\n";
   for (const Region& r : d.located_base.force.regions)
     os << "- The draft force is " << fmt(std::abs(r.relative_percent()), 3) << " % " << (r.mean_residual > 0 ? "higher" : "lower")
@@ -667,12 +795,20 @@ std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
     os << ". Chi-square " << fmt(a.chi2_before, 5) << " → " << fmt(a.chi2_after, 5) << " (F test p = " << fmt(a.p_fit, 2)
        << " on the fit half, " << fmt(a.p_heldout, 2) << " on held-out data).\n";
   }
+  if (d.ensemble > 1)
+    os << "\nEvery model here is the mean of " << d.ensemble << " runs on " << d.ensemble
+       << " bins of different seeds (the recording is one realization, so its own scatter, about "
+       << fmt(d.sigma_force / std::sqrt(1 + 1.0 / d.ensemble)) << " N a sample, stays in every residual).\n";
   os << "\nDraft residual RMS " << fmt(d.fit_before.rms_fx, 4) << " N → " << fmt(d.fit_after.rms_fx, 4)
      << " N; profile residual RMS " << fmt(1e3 * d.fit_before.rms_profile) << " mm → " << fmt(1e3 * d.fit_after.rms_profile)
      << " mm.\n\n## Candidates not accepted\n\n";
   if (d.rejected.empty()) os << "None.\n";
   for (const RejectedEffect& r : d.rejected) os << "- `" << r.effect << "`: " << r.why << ".\n";
-  os << "\n## Cost\n\n" << d.simulations << " simulations in " << fmt(d.seconds, 4) << " s.\n\n## Decisions\n\n";
+  os << "\n## Cost\n\n" << d.simulations << " simulations";
+  if (d.ensemble > 1)
+    os << ", each the mean of " << d.ensemble << " runs on the same " << d.ensemble << " bins of different seeds ("
+       << d.simulations * d.ensemble << " DEM runs)";
+  os << " in " << fmt(d.seconds, 4) << " s.\n\n## Decisions\n\n";
   for (const std::string& l : d.log) os << "- " << l << "\n";
   return os.str();
 }

@@ -124,7 +124,24 @@ struct DiagnosisOptions {
   // scatter between stations).
   const SimResult* replicate = nullptr;
   double replicate_seconds = 0;           // what the replicate cost (counted in Diagnosis::seconds)
+  // ENSEMBLE mode, or null: the base model's K >= 2 realizations on K bins of different seeds,
+  // the simulator then returning, for every setting, the mean over the same K bins
+  // (mean_result). Given, the base model is their mean (not simulated again) and the noise comes
+  // from their spread: one realization's draft sd s from the deviations of the K members from
+  // their mean (pooled, K - 1 degrees of freedom per sample), its correlation from
+  // estimate_noise_null of the first two members' difference, and the residual recording - mean
+  // then carries s^2 (1 + 1/K) (the recording is one realization, the mean has s^2 / K) plus the
+  // measurement noise (the recording's force_N, else the white excess of the residual over the
+  // members' own); the profile point noise likewise. `replicate` is then not used.
+  const std::vector<SimResult>* ensemble = nullptr;
+  double ensemble_seconds = 0;            // what the K base runs cost
 };
+
+// The mean of several runs of the same case on different bins: force traces sample by sample (the
+// tool's travel is prescribed, so the runs share their x; a trace of other x is interpolated onto
+// the first's), profiles point by point over the runs with a value there (NaN where none has),
+// the layer drafts. Throws std::invalid_argument for no runs or profiles at different stations.
+SimResult mean_result(const std::vector<SimResult>& runs);
 
 struct Diagnosis {
   Located located_base;                   // against the base model
@@ -134,6 +151,7 @@ struct Diagnosis {
   double sigma_force = 0, sigma_profile = 0;   // N, m (base residual noise)
   double rho_force = 0;                        // AR(1)-equivalent correlation the tests used
   bool noise_from_replicate = false;
+  int ensemble = 1;                       // runs per simulation (K in ensemble mode, else 1)
   int simulations = 0;
   double seconds = 0;
   std::vector<std::string> log;           // one line per decision, for the report

@@ -119,7 +119,7 @@ void check_concealed(const std::string& nn, const std::vector<std::string>& only
 
 #ifndef TRENCH_VALIDATION
 // --replicates: fewer than two realizations, or more than one replicate for a recording with a
-// trace, is refused before anything runs.
+// trace, is refused before anything runs; so is --ensemble out of range or for a scalar recording.
 TEST_CASE("diagnose_replicates_option_is_checked", "[diagnosis][concealed]") {
   TempDir d;
   trench::apps::DiagnoseOptions o;
@@ -130,6 +130,12 @@ TEST_CASE("diagnose_replicates_option_is_checked", "[diagnosis][concealed]") {
   CHECK_THROWS_WITH(trench::apps::run_diagnose(o), Catch::Contains("--replicates must be at least 2"));
   o.replicates = 3;
   CHECK_THROWS_WITH(trench::apps::run_diagnose(o), Catch::Contains("only a scalar recording takes more than one replicate"));
+  o.replicates = 2;
+  o.ensemble = 0;
+  CHECK_THROWS_WITH(trench::apps::run_diagnose(o), Catch::Contains("--ensemble must lie in [1, 16]"));
+  o.ensemble = 2;   // a scalar recording takes --replicates, not --ensemble
+  o.recording_dir = (kRoot / "cases" / "field_paper").string();
+  CHECK_THROWS_WITH(trench::apps::run_diagnose(o), Catch::Contains("--ensemble is for recordings with a trace"));
   CHECK_FALSE(fs::exists(d.path / "out"));
 }
 

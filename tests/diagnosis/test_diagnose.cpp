@@ -209,3 +209,85 @@ TEST_CASE("diagnose: a candidate the recording points to is tried with nothing l
     CHECK(said);
   }
 }
+
+namespace {
+// A toy "bin": the toy model plus that bin's own AR(1) draft noise (fixed by the bin's seed, the
+// same for every setting, as a DEM bin's realization is).
+SimResult toy_on_bin(const std::vector<EffectSetting>& e, std::uint64_t bin, double sd = 30) {
+  SimResult r = toy(e);
+  std::mt19937_64 g(1000 + bin);
+  std::normal_distribution<double> N(0, 1);
+  double u = N(g);
+  for (double& f : r.force.fx) {
+    u = 0.5 * u + std::sqrt(1 - 0.25) * N(g);
+    f += sd * u;
+  }
+  return r;
+}
+}  // namespace
+
+TEST_CASE("diagnose: mean_result averages traces and profiles over runs", "[diagnosis][diagnose]") {
+  const SimResult a = toy_on_bin({}, 1), b = toy_on_bin({}, 2);
+  const SimResult m = mean_result({a, b});
+  REQUIRE(m.force.x.size() == a.force.x.size());
+  for (std::size_t i : {0u, 17u, 500u, 1000u}) CHECK(m.force.fx[i] == Approx(0.5 * (a.force.fx[i] + b.force.fx[i])));
+  // a trace on other samples is interpolated onto the first's x
+  SimResult c = a;
+  for (double& x : c.force.x) x += 0.0005;
+  const SimResult mc = mean_result({a, c});
+  CHECK(mc.force.fx[100] == Approx(0.5 * (a.force.fx[100] + 0.5 * (a.force.fx[99] + a.force.fx[100]))));
+  // profiles: the mean of the runs with a value; NaN only where none has one
+  SimResult d = a;
+  d.profiles[0].z[3] = NAN;
+  const SimResult md = mean_result({a, d});
+  CHECK(md.profiles[0].z[3] == Approx(a.profiles[0].z[3]));
+  CHECK(md.layer_draft.at("deep") == Approx(300));
+  SimResult e = a;
+  e.profiles.pop_back();
+  CHECK_THROWS_AS(mean_result({a, e}), std::invalid_argument);
+  CHECK_THROWS_AS(mean_result({}), std::invalid_argument);
+}
+
+TEST_CASE("diagnose: ensemble mode takes the noise from the members' spread and the model as their mean",
+          "[diagnosis][diagnose]") {
+  constexpr int K = 4;
+  std::vector<SimResult> members;
+  for (int j = 0; j < K; ++j) members.push_back(toy_on_bin({}, static_cast<std::uint64_t>(j)));
+  int sims = 0;
+  Simulator sim = [&](const std::vector<EffectSetting>& e) {
+    ++sims;
+    std::vector<SimResult> runs;
+    for (int j = 0; j < K; ++j) runs.push_back(toy_on_bin(e, static_cast<std::uint64_t>(j)));
+    return mean_result(runs);
+  };
+  DiagnosisOptions opt;
+  opt.ensemble = &members;
+  // the recording: another bin's realization (sd 30) and no measurement noise
+  auto recording = [&](const std::vector<EffectSetting>& hidden, std::uint64_t bin) {
+    const SimResult t = toy_on_bin(hidden, bin);
+    Recording rec = record({}, 5, 0.0, 2);
+    rec.force.fx = std::vector<double>(t.force.fx.begin(), t.force.fx.end());
+    rec.force.fx.resize(rec.force.x.size());
+    return rec;
+  };
+  SECTION("no effect: the noise is one bin's scatter times sqrt(1 + 1/K), nothing accepted") {
+    const Recording rec = recording({}, 77);
+    const Diagnosis d = diagnose(rec, sim, candidates(), opt);
+    INFO(diagnosis_report_md(rec, d));
+    CHECK(d.ensemble == K);
+    CHECK(d.sigma_force == Approx(30 * std::sqrt(1 + 1.0 / K)).epsilon(0.2));
+    CHECK(d.rho_force > 0.2);
+    CHECK(d.accepted.empty());
+    CHECK(d.simulations == sims + 1);   // the base ensemble counts as one simulation
+    CHECK_THAT(diagnosis_report_md(rec, d), Catch::Contains("each the mean of 4 runs"));
+    CHECK(diagnosis_json(rec, d).find("\"dem_runs\"") != std::string::npos);
+  }
+  SECTION("a hidden patch is named and fitted, and the residual against the mean halves") {
+    const std::vector<EffectSetting> hidden = {{"patch", {{"x0", 0.45}, {"x1", 0.6}, {"factor", 1.25}}}};
+    const Recording rec = recording(hidden, 78);
+    const Diagnosis d = diagnose(rec, sim, candidates(), opt);
+    INFO(diagnosis_report_md(rec, d));
+    REQUIRE(names(d) == std::vector<std::string>{"patch"});
+    CHECK(std::abs(d.accepted[0].value - 1.25) <= 0.25 * 0.25);
+  }
+}
