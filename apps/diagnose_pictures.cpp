@@ -90,10 +90,8 @@ int correlation_window(double rho) {
 
 void diagnose_reexec_under_xvfb_if_needed() {
   std::string why;
-  if (viz::display_available(&why)) return;
-  std::string why_not;
-  reexec_under_xvfb("diagnose", why, why_not);   // returns only when it could not re-run
-  std::fprintf(stderr, "diagnose: no X display (%s; %s): the PNGs will be skipped\n", why.c_str(), why_not.c_str());
+  const bool has = viz::display_available(&why);
+  reexec_under_xvfb_or_skip_pictures("diagnose", has, why);
 }
 
 DiagnosisPictures draw_diagnosis_pictures(const fs::path& dir, const diagnosis::Recording& rec, const diagnosis::Diagnosis& d) {

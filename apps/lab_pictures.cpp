@@ -45,10 +45,8 @@ LabPictures draw(const std::string& names, F&& f) {
 
 void lab_reexec_under_xvfb_if_needed() {
   std::string why;
-  if (viz::display_available(&why)) return;
-  std::string why_not;
-  reexec_under_xvfb("lab", why, why_not);   // returns only when it could not re-run
-  std::fprintf(stderr, "lab: no X display (%s; %s): the PNGs will be skipped\n", why.c_str(), why_not.c_str());
+  const bool has = viz::display_available(&why);
+  reexec_under_xvfb_or_skip_pictures("lab", has, why);
 }
 
 LabPictures draw_aor_pictures(const fs::path& dir, const lab::AorReport& rep, const std::string& title) {

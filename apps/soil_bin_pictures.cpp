@@ -31,11 +31,8 @@ std::string fmt(const char* f, double v) {
 
 void soil_bin_reexec_under_xvfb_if_needed() {
   std::string why;
-  if (viz::display_available(&why)) return;
-  std::string why_not;
-  reexec_under_xvfb("soil-bin", why, why_not);   // returns only when it could not re-run
-  // carry on without pictures (the build itself needs no display)
-  std::fprintf(stderr, "soil-bin: no X display (%s; %s): the PNGs will be skipped\n", why.c_str(), why_not.c_str());
+  const bool has = viz::display_available(&why);
+  reexec_under_xvfb_or_skip_pictures("soil-bin", has, why);
 }
 
 SoilBinPictures draw_soil_bin_pictures(const fs::path& dir, const dem::SoilBinSpec& spec, const dem::Simulation& sim,

@@ -60,4 +60,11 @@ void reexec_under_xvfb(const char* label, const std::string& why_no_display, std
   why_not = std::string("cannot execute xvfb-run: ") + std::strerror(errno);
 }
 
+void reexec_under_xvfb_or_skip_pictures(const char* label, bool has_display, const std::string& why_no_display) {
+  if (has_display) return;
+  std::string why_not;
+  reexec_under_xvfb(label, why_no_display, why_not);   // returns only when it could not re-run
+  std::fprintf(stderr, "%s: no X display (%s; %s): the PNGs will be skipped\n", label, why_no_display.c_str(), why_not.c_str());
+}
+
 }  // namespace trench::apps

@@ -13,4 +13,9 @@ bool program_on_path(const std::string& prog);
 // reason in why_not. `label` prefixes the message printed before the re-run.
 void reexec_under_xvfb(const char* label, const std::string& why_no_display, std::string& why_not);
 
+// For commands whose pictures are optional: without a display (has_display false, the reason in
+// why_no_display) re-runs under xvfb-run when it can (does not return), else prints
+// "<label>: no X display (...): the PNGs will be skipped" and returns.
+void reexec_under_xvfb_or_skip_pictures(const char* label, bool has_display, const std::string& why_no_display);
+
 }  // namespace trench::apps

@@ -8,11 +8,13 @@
 //   - the draft and the profile residual RMS fall by at least half.
 // Every check is reported (DIAG_PRINT=1 prints the numbers). The full set is labelled
 // `validation` (target test_diagnosis_concealed_validation, about 5 to 8 minutes a recording on
-// one core); the CI-scale target runs one no-effect recording.
+// one core); the CI-scale target runs one no-effect recording. TRENCH_CONCEALED_ENSEMBLE=K runs
+// every diagnosis in ensemble mode (diagnose --ensemble K: K times the cost).
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -79,6 +81,8 @@ void check_concealed(const std::string& nn, const std::vector<std::string>& only
   o.out_dir = (d.path / "out").string();
   o.effects = only;
   o.threads = 1;
+  // TRENCH_CONCEALED_ENSEMBLE=K: every model the mean of K bins (diagnose --ensemble K)
+  if (const char* e = std::getenv("TRENCH_CONCEALED_ENSEMBLE")) o.ensemble = std::max(1, std::atoi(e));
   REQUIRE(trench::apps::run_diagnose(o) == 0);
   const json dj = read_json(d.path / "out" / "diagnosis.json");
   REQUIRE(fs::exists(d.path / "out" / "REPORT.md"));
