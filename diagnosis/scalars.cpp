@@ -220,9 +220,13 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
                info(primary->key).words);
       continue;
     }
-    if (std::abs(dp) < primary->noise_one_run) {
+    // the probe's change is the difference of two runs: sqrt 2 x one run's scatter (the same bin does
+    // not pair away the trajectory's part: the field trench on one bin at 1 and 2 threads differs
+    // by about 200 N of sd a run, as much as between bins)
+    const double dp_noise = std::sqrt(2.0) * primary->noise_one_run;
+    if (std::abs(dp) < dp_noise) {
       rule_out("its change of the " + std::string(info(primary->key).words) + " at the probe (" + fmt("%+.4g", dp) + " " +
-               info(primary->key).unit + ") is within the noise of one run (" + fmt("%.4g", primary->noise_one_run) +
+               info(primary->key).unit + ") is within the noise of a difference of two runs (" + fmt("%.4g", dp_noise) +
                "): these data cannot see it");
       continue;
     }

@@ -29,8 +29,9 @@
 //     largest |z|) the linear scale a = r / d places the magnitude p = none + a (probe - none) at
 //     which it would match. Ruled out: a candidate whose place() refuses (a patch needs a located
 //     travel range, a scalar recording has none; the recorded speed needs a speed column), whose
-//     change is within the noise of one run (|d| below one run's scatter: K = 2 the noise above,
-//     K >= 3 the sd s between realizations; one probe run cannot see it), or whose p lies outside
+//     change is within the noise of a difference of two runs (|d| below sqrt 2 x one run's
+//     scatter: K = 2 the noise above, K >= 3 the sd s between realizations; the same bin does not
+//     pair the trajectory's scatter away), or whose p lies outside
 //     its bounds (for a one-sided effect, e.g. adhesion >= 0, that is where one that moves the
 //     primary quantity away ends up). Else consistent (p beyond the probe or on the other side of
 //     "none" is marked extrapolated: the check below tests it); the other

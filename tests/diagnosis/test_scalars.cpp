@@ -310,8 +310,8 @@ TEST_CASE("scalar diagnosis: several realizations give the mean, its standard er
   REQUIRE(soft.checked);
   CHECK(soft.at_needed.at("draft_force_N") == Approx(1350));   // the run itself, on the base bin
   CHECK(soft.checked_misfit == Approx(0).margin(1e-9));         // 2150 + (1350 - 2000)
-  // invisible: -10 N at its probe, within one run's scatter (129 N), though above the mean's
-  CHECK_THAT(inv.why, Contains("within the noise of one run"));
+  // invisible: -10 N at its probe, within a two-run difference's scatter (sqrt 2 x 129 N)
+  CHECK_THAT(inv.why, Contains("within the noise of a difference of two runs (182.6)"));
   std::string all;
   for (const auto& c : d.conclusions) all += c + "\n";
   CHECK_THAT(all, Contains("the mean of 4 realizations"));
