@@ -98,9 +98,7 @@ DiagnosisPictures draw_diagnosis_pictures(const fs::path& dir, const diagnosis::
   DiagnosisPictures out;
   std::string why;
   if (!viz::display_available(&why)) {
-    out.skipped = "no X display (" + why +
-                  "): draft.png, draft_residual.png, profile.png, profile_residual.png not drawn. Run under `xvfb-run -a` "
-                  "(package xvfb; the command re-runs itself under it when xvfb-run is installed) or with DISPLAY set.";
+    out.skipped = pictures_not_drawn_no_display(why, "draft.png, draft_residual.png, profile.png, profile_residual.png");
     return out;
   }
   try {

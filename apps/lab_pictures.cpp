@@ -19,18 +19,12 @@ namespace fs = std::filesystem;
 namespace trench::apps {
 
 namespace {
-std::string no_display(const std::string& why, const std::string& files) {
-  return "no X display (" + why + "): " + files +
-         " not drawn. Run under `xvfb-run -a` (package xvfb; the command re-runs itself under it when xvfb-run is "
-         "installed) or with DISPLAY set.";
-}
-
 template <class F>
 LabPictures draw(const std::string& names, F&& f) {
   LabPictures out;
   std::string why;
   if (!viz::display_available(&why)) {
-    out.skipped = no_display(why, names);
+    out.skipped = pictures_not_drawn_no_display(why, names);
     return out;
   }
   try {

@@ -67,4 +67,10 @@ void reexec_under_xvfb_or_skip_pictures(const char* label, bool has_display, con
   std::fprintf(stderr, "%s: no X display (%s; %s): the PNGs will be skipped\n", label, why_no_display.c_str(), why_not.c_str());
 }
 
+std::string pictures_not_drawn_no_display(const std::string& why_no_display, const std::string& files) {
+  return "no X display (" + why_no_display + "): " + files +
+         " not drawn. Run under `xvfb-run -a` (package xvfb; the command re-runs itself under it when xvfb-run is "
+         "installed) or with DISPLAY set.";
+}
+
 }  // namespace trench::apps

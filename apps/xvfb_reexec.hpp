@@ -18,4 +18,8 @@ void reexec_under_xvfb(const char* label, const std::string& why_no_display, std
 // "<label>: no X display (...): the PNGs will be skipped" and returns.
 void reexec_under_xvfb_or_skip_pictures(const char* label, bool has_display, const std::string& why_no_display);
 
+// What a picture module says when it draws nothing for want of a display: "no X display (why):
+// <files> not drawn. Run under `xvfb-run -a` ... or with DISPLAY set."
+std::string pictures_not_drawn_no_display(const std::string& why_no_display, const std::string& files);
+
 }  // namespace trench::apps

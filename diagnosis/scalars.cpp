@@ -152,7 +152,7 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
   // the model's values (K = 2: the base run; K >= 3: the realizations' means)
   std::map<std::string, double> model_values;
   for (const auto& mm : d.mismatches) model_values[mm.key] = mm.simulated;
-  // a run on the base bin, as the model's value plus its paired change from the base run
+  // a run on the base bin, as the model's value plus its change from the base run
   auto shifted = [&](const std::map<std::string, double>& run) {
     std::map<std::string, double> out;
     for (const auto& mm : d.mismatches) {
@@ -214,7 +214,7 @@ ScalarDiagnosis diagnose_scalars(const ScalarRecording& rec, const ScalarSimulat
     ++d.simulations;
     sc.screened = true;
     sc.at_probe = values(at, rec);
-    const double dp = sc.at_probe[primary->key] - primary->base_run;   // paired: the same bin
+    const double dp = sc.at_probe[primary->key] - primary->base_run;   // against the base run, on the same bin
     if (!std::isfinite(dp)) {
       rule_out("its probe run (" + c.magnitude + " = " + fmt("%.4g", sc.probe) + ") does not produce the " +
                info(primary->key).words);

@@ -24,8 +24,9 @@
 //     so that an sd from a few realizations is not trusted more than it deserves. A quantity the
 //     model does not produce (no trench opened, so no width or ridge) is a mismatch of kind.
 //  3. SCREEN. Each candidate once at its probe, on the base run's bin. Its change
-//     d_k = probe_k - base_k per quantity is paired (same bin, so the difference comes from the
-//     effect) and is added to the model's value for a prediction. On the PRIMARY quantity (the draft when given and measured, else the measured one with the
+//     d_k = probe_k - base_k per quantity (the same bin, but not a pairing that removes the noise:
+//     a different trajectory scatters as much as a different bin) is added to the model's value
+//     for a prediction. On the PRIMARY quantity (the draft when given and measured, else the measured one with the
 //     largest |z|) the linear scale a = r / d places the magnitude p = none + a (probe - none) at
 //     which it would match. Ruled out: a candidate whose place() refuses (a patch needs a located
 //     travel range, a scalar recording has none; the recorded speed needs a speed column), whose
@@ -39,7 +40,7 @@
 //     recording.
 //  4. CHECK. The consistent candidates, best first (smallest standardised misfit over the measured
 //     quantities predicted at p), at most check_top, are simulated once at p on the base run's
-//     bin: measured misfit of the model's value plus that paired change.
+//     bin: measured misfit of the model's value plus that change.
 //  5. NO ACCEPTANCE. A candidate with one free magnitude can always match one number; with n
 //     numbers and nothing held out, the full diagnosis's rule (an improvement that holds on data
 //     the fit never saw) cannot be applied. The result names consistent and ruled-out candidates
