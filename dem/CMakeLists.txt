@@ -6,6 +6,7 @@ add_library(trench_dem STATIC
   timestep.cpp
   simulation.cpp
   checkpoint.cpp
+  random.cpp
   terms/damping_tsuji.cpp
   terms/registry.cpp)
 # Parts that land with the bonded-soil work (issue #3), picked up once they exist.

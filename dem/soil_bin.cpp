@@ -1,4 +1,5 @@
 #include "dem/soil_bin.hpp"
+#include "dem/random.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -27,23 +28,9 @@ namespace {
 
 [[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("soil_bin." + what); }
 
-// Portable random numbers (the standard distributions differ between libraries).
-struct Rng {
-  std::uint64_t s;
-  explicit Rng(std::uint64_t seed) : s(seed * 0x9E3779B97F4A7C15ULL + 0xD1B54A32D192ED03ULL) {}
-  std::uint64_t next() {   // splitmix64
-    std::uint64_t z = (s += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }   // [0, 1)
-  double normal() {   // Box-Muller, one value per call
-    double u1 = uniform();
-    while (u1 <= 0) u1 = uniform();
-    const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-  }
+// The packing's random numbers (dem/random.hpp).
+struct Rng : PackingRng {
+  explicit Rng(std::uint64_t seed) : PackingRng(seed, PackingRng::kSoilBin) {}
 };
 
 // Per-cell highest particle centre over an xy grid of cells about 2 d_max wide.

@@ -270,16 +270,6 @@ Fit1D fit_magnitude(Context& ctx, const std::vector<EffectSetting>& others, cons
   return F;
 }
 
-// value of the piecewise-linear (xs, ys) at q, xs non-decreasing; clamped to the ends
-double interp_at(const std::vector<double>& xs, const std::vector<double>& ys, double q) {
-  if (q <= xs.front()) return ys.front();
-  if (q >= xs.back()) return ys.back();
-  const auto it = std::upper_bound(xs.begin(), xs.end(), q);
-  const std::size_t j = static_cast<std::size_t>(it - xs.begin());
-  const double w = (q - xs[j - 1]) / (xs[j] - xs[j - 1]);
-  return ys[j - 1] + w * (ys[j] - ys[j - 1]);
-}
-
 // Ensemble mode's noise (DiagnosisOptions::ensemble): the draft's residual noise and the profile
 // point noise from the K members' spread about their mean.
 struct EnsembleNoise {
@@ -351,9 +341,10 @@ SimResult mean_result(const std::vector<SimResult>& runs) {
     const bool same = r.force.x == f.force.x;
     if (r.force.fx.size() != r.force.x.size() || r.force.fz.size() != r.force.x.size() || r.force.x.size() < 2)
       throw std::invalid_argument("mean_result: a run's trace is malformed");
+    const LinearInterp ix(r.force.x, r.force.fx, LinearInterp::Ends::clamp), iz(r.force.x, r.force.fz, LinearInterp::Ends::clamp);
     for (std::size_t i = 0; i < f.force.x.size(); ++i) {
-      out.force.fx[i] += (same ? r.force.fx[i] : interp_at(r.force.x, r.force.fx, f.force.x[i])) / K;
-      out.force.fz[i] += (same ? r.force.fz[i] : interp_at(r.force.x, r.force.fz, f.force.x[i])) / K;
+      out.force.fx[i] += (same ? r.force.fx[i] : ix(f.force.x[i])) / K;
+      out.force.fz[i] += (same ? r.force.fz[i] : iz(f.force.x[i])) / K;
     }
   }
   for (std::size_t st = 0; st < f.profiles.size(); ++st) {
@@ -754,7 +745,7 @@ std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
   j["noise"] = {{"draft_sd_N", d.sigma_force},
                 {"draft_rho", d.rho_force},
                 {"profile_sd_mm", 1e3 * d.sigma_profile},
-                {"estimated_from", d.noise_from_replicate ? "replicate" : "residual"}};
+                {"estimated_from", d.ensemble > 1 ? "ensemble" : d.noise_from_replicate ? "replicate" : "residual"}};
   j["simulations"] = d.simulations;
   j["runs_per_simulation"] = d.ensemble;
   j["dem_runs"] = d.simulations * d.ensemble;

@@ -59,25 +59,6 @@ double trimmed_variance(std::vector<double>& v, std::vector<double>& work) {
   return k > 1 ? sum / static_cast<double>(k - 1) / 0.993887 : 0.0;
 }
 
-// Linear interpolation of (xs, ys) at x over the finite ys; xs increasing. NaN outside.
-struct Interp {
-  std::vector<double> x, y;
-  Interp(std::span<const double> xs, std::span<const double> ys) {
-    for (std::size_t i = 0; i < xs.size(); ++i)
-      if (std::isfinite(ys[i])) {
-        x.push_back(xs[i]);
-        y.push_back(ys[i]);
-      }
-  }
-  double operator()(double q) const {
-    if (x.empty() || q < x.front() || q > x.back()) return kNaN;
-    auto it = std::lower_bound(x.begin(), x.end(), q);
-    std::size_t j = static_cast<std::size_t>(it - x.begin());
-    if (x[j] == q) return y[j];
-    const double w = (q - x[j - 1]) / (x[j] - x[j - 1]);
-    return y[j - 1] + w * (y[j] - y[j - 1]);
-  }
-};
 
 // Sum variances under AR(1) with unit marginal variance:
 // v(m) = Var(sum of m consecutive) = v(m-1) + 1 + 2 rho (1 - rho^(m-1)) / (1 - rho).
@@ -167,6 +148,27 @@ double mean_of(std::span<const double> v, std::size_t a, std::size_t b) {
 
 }  // namespace
 
+LinearInterp::LinearInterp(std::span<const double> xs, std::span<const double> ys, Ends ends) : ends_(ends) {
+  for (std::size_t i = 0; i < xs.size() && i < ys.size(); ++i)
+    if (std::isfinite(ys[i])) {
+      x_.push_back(xs[i]);
+      y_.push_back(ys[i]);
+    }
+}
+
+double LinearInterp::operator()(double q) const {
+  if (x_.empty() || !std::isfinite(q)) return kNaN;
+  if (q < x_.front() || q > x_.back()) {
+    if (ends_ == Ends::nan) return kNaN;
+    return q < x_.front() ? y_.front() : y_.back();
+  }
+  const auto it = std::lower_bound(x_.begin(), x_.end(), q);
+  const std::size_t j = static_cast<std::size_t>(it - x_.begin());
+  if (x_[j] == q) return y_[j];
+  const double w = (q - x_[j - 1]) / (x_[j] - x_[j - 1]);
+  return y_[j - 1] + w * (y_[j] - y_[j - 1]);
+}
+
 // ------------------------------------------------------------------------------- alignment
 
 AlignedForce align_force(const Recording& rec, const ForceTrace& sim) {
@@ -194,7 +196,7 @@ AlignedForce align_force(const Recording& rec, const ForceTrace& sim) {
     fz.push_back(sz / static_cast<double>(j - i));
     i = j;
   }
-  const Interp ix(xs, fx), iz(xs, fz);
+  const LinearInterp ix(xs, fx), iz(xs, fz);
   const Conditions& c = rec.conditions;
   const ForceSeries& f = rec.force;
   AlignedForce a;
@@ -233,7 +235,7 @@ std::vector<AlignedProfile> align_profiles(const Recording& rec,
       if (j > 0 && !(s->y[j] > s->y[j - 1]))
         bad("align_profiles: simulated y must increase (station x = " + std::to_string(p.station_x) + " m)");
     }
-    const Interp iz(s->y, s->z);
+    const LinearInterp iz(s->y, s->z);
     AlignedProfile a;
     a.station_x = p.station_x;
     a.y = p.y;
@@ -248,7 +250,7 @@ MeanProfileResidual mean_profile_residual(const std::vector<AlignedProfile>& pro
   MeanProfileResidual m;
   if (profiles.empty()) return m;
   const std::vector<double>& grid = profiles.front().y;
-  std::vector<Interp> res, zr, zs;
+  std::vector<LinearInterp> res, zr, zs;
   for (const AlignedProfile& p : profiles) {
     std::vector<double> r(p.y.size());
     for (std::size_t j = 0; j < p.y.size(); ++j) r[j] = p.z_rec[j] - p.z_sim[j];   // NaN stays NaN

@@ -86,6 +86,19 @@ struct AlignedForce {
   std::size_t size() const { return x.size(); }
 };
 
+// Linear interpolation of (xs, ys), xs increasing, over the points whose y is finite. Outside
+// their range: NaN (Ends::nan) or the end value (Ends::clamp).
+class LinearInterp {
+ public:
+  enum class Ends { nan, clamp };
+  LinearInterp(std::span<const double> xs, std::span<const double> ys, Ends ends = Ends::nan);
+  double operator()(double q) const;
+
+ private:
+  std::vector<double> x_, y_;
+  Ends ends_;
+};
+
 // Throws std::invalid_argument when the trace is malformed (sizes, non-finite, decreasing x) or
 // does not cover the recording's data-zone samples (no extrapolation).
 AlignedForce align_force(const Recording& rec, const ForceTrace& sim);

@@ -74,18 +74,6 @@ void install_lab_interactions(const LabSoil& soil, const LabSetup& su, dem::Simu
   }
 }
 
-std::uint64_t LabRng::next() {
-  std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-double LabRng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-double LabRng::normal() {
-  const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);
-}
-
 double draw_diameter(const LabSoil& soil, LabRng& rng) {
   const double mu = soil.mean_diameter(), sd = soil.std_diameter();
   if (sd <= 0) return mu;

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/random.hpp"
 #include "dem/simulation.hpp"
 #include "dem/soil_bin.hpp"
 
@@ -66,15 +67,11 @@ LabSetup setup_lab(const LabSoil& soil, dem::Simulation& sim);
 // an initialised simulation (re-prepared through capture()/restore()).
 void install_lab_interactions(const LabSoil& soil, const LabSetup& su, dem::Simulation& sim, bool settling);
 
-// Deterministic generator (splitmix64) and the truncated-normal diameter draw.
-class LabRng {
+// The specimen's random numbers (dem/random.hpp, the lab's own domain) and the truncated-normal
+// diameter draw.
+class LabRng : public dem::PackingRng {
  public:
-  explicit LabRng(std::uint64_t seed) : s_(seed * 0x9E3779B97F4A7C15ULL + 0x7F4A7C15D1B54A32ULL) {}
-  double uniform();
-  double normal();
- private:
-  std::uint64_t next();
-  std::uint64_t s_;
+  explicit LabRng(std::uint64_t seed) : dem::PackingRng(seed, dem::PackingRng::kLab) {}
 };
 double draw_diameter(const LabSoil& soil, LabRng& rng);
 

@@ -280,7 +280,9 @@ TEST_CASE("diagnose: ensemble mode takes the noise from the members' spread and 
     CHECK(d.accepted.empty());
     CHECK(d.simulations == sims + 1);   // the base ensemble counts as one simulation
     CHECK_THAT(diagnosis_report_md(rec, d), Catch::Contains("each the mean of 4 runs"));
-    CHECK(diagnosis_json(rec, d).find("\"dem_runs\"") != std::string::npos);
+    const std::string js = diagnosis_json(rec, d);
+    CHECK(js.find("\"dem_runs\"") != std::string::npos);
+    CHECK(js.find("\"estimated_from\": \"ensemble\"") != std::string::npos);
   }
   SECTION("a hidden patch is named and fitted, and the residual against the mean halves") {
     const std::vector<EffectSetting> hidden = {{"patch", {{"x0", 0.45}, {"x1", 0.6}, {"factor", 1.25}}}};

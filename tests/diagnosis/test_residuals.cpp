@@ -84,6 +84,20 @@ double trench_z(double y) {
 
 // ------------------------------------------------------------------------------------ noise
 
+TEST_CASE("interpolation: linear inside, NaN or the end value outside, non-finite points skipped",
+          "[diagnosis][interp]") {
+  const std::vector<double> x = {0.0, 1.0, 2.0, 3.0}, y = {0.0, 10.0, std::nan(""), 40.0};
+  const LinearInterp in(x, y), cl(x, y, LinearInterp::Ends::clamp);
+  CHECK(in(0.5) == Approx(5.0));
+  CHECK(in(1.0) == Approx(10.0));
+  CHECK(in(2.0) == Approx(25.0));   // between (1, 10) and (3, 40): the NaN point is skipped
+  CHECK(std::isnan(in(-0.1)));
+  CHECK(std::isnan(in(3.1)));
+  CHECK(cl(-0.1) == Approx(0.0));
+  CHECK(cl(3.1) == Approx(40.0));
+  CHECK(std::isnan(cl(std::nan(""))));
+}
+
 TEST_CASE("noise: white noise on a smooth signal, n = 500, within 15 %", "[diagnosis][noise]") {
   const double sigma = 40.0;
   int ok_ar = 0, ok_white = 0, rho_small = 0;
