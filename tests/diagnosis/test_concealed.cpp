@@ -7,7 +7,7 @@
 //   - each fitted magnitude is within 25 % of the truth;
 //   - the draft and the profile residual RMS fall by at least half.
 // Every check is reported (DIAG_PRINT=1 prints the numbers). The full set is labelled
-// `validation` (target test_diagnosis_concealed_validation, about 5 to 8 minutes a recording on
+// `validation` (target test_diagnosis_concealed_validation, about 1 to 6 minutes a recording on
 // one core); the CI-scale target runs one no-effect recording. TRENCH_CONCEALED_ENSEMBLE=K runs
 // every diagnosis in ensemble mode (diagnose --ensemble K: K times the cost).
 #include <catch2/catch.hpp>
