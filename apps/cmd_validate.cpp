@@ -56,8 +56,12 @@ double trench_cost(const std::string& text) {
 
 }  // namespace
 
-int run_validate(const std::string& plan_path, const std::string& out_dir, int workers, bool quick) {
-  const ValidationPlan plan = load_validation_plan(plan_path);
+int run_validate(const std::string& plan_path, const std::string& out_dir, int workers, bool quick, int bins) {
+  ValidationPlan plan = load_validation_plan(plan_path);
+  if (bins > 0) {
+    plan.trench_replicates = bins;
+    plan.bins_from_command_line = true;
+  }
   const int w = workers > 0 ? workers : plan.workers;
   const fs::path out(out_dir);
   fs::create_directories(out / "runs");
@@ -233,11 +237,14 @@ void register_validate(CLI::App& app) {
   auto* out = new std::string("out/validation");
   auto* workers = new int(0);
   auto* quick = new bool(false);
+  auto* bins = new int(0);
   sub->add_flag("--quick", *quick, "the reduced validation (cases/validation/quick.toml: coarser particles, smaller bin)");
   sub->add_option("--plan", *plan, "validation plan (default cases/validation/field.toml, or quick.toml with --quick)")
       ->check(CLI::ExistingFile);
   sub->add_option("--out", *out, "output folder (its runs/ is the cache)");
   sub->add_option("--workers", *workers, "DEM runs at once (overrides the plan)")->check(CLI::Range(1, 256));
+  sub->add_option("--bins", *bins, "bins of the field trench (overrides the plan's trench_replicates; cached runs are reused)")
+      ->check(CLI::Range(1, 64));
   sub->callback([=] {
     std::string p = *plan;
     if (p.empty()) {
@@ -245,7 +252,7 @@ void register_validate(CLI::App& app) {
       if (!fs::exists(p))
         throw std::invalid_argument("validate: no --plan given and " + p + " does not exist here (run from the repository root or give --plan)");
     }
-    exit_code() = run_validate(p, *out, *workers, *quick);
+    exit_code() = run_validate(p, *out, *workers, *quick, *bins);
   });
 }
 

@@ -57,6 +57,7 @@ struct ValidationPlan {
   int workers = 2, lab_replicates = 1;
   int verify_replicates = 1;                       // runs per lab verification
   int trench_replicates = 1;                       // bins of the field trench (other soil_bin seeds)
+  bool bins_from_command_line = false;             // trench_replicates set by `validate --bins` (the report names it)
   double field_bound = 0.10, lab_bound = 0.03;
   double rake_deg = 30;
   double field_draft_N = 0, field_width_mm = 0, field_ridge_mm = 0;

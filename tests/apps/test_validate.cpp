@@ -260,6 +260,17 @@ TEST_CASE("validate_comparison_and_checks_against_the_bounds", "[validate]") {
     CHECK(e["2d"]["draft_N"].get<double>() == Approx(1526.94).epsilon(1e-6));
     CHECK(validation_report(v, {}).find("Which envelope the field draft asks for") != std::string::npos);
   }
+  // the command line is in the report: --bins only when it overrode the plan
+  CHECK_FALSE(v.contains("bins_option"));
+  CHECK(validation_report(v, {}).find("--bins") == std::string::npos);
+  {
+    ValidationPlan pb = p;
+    pb.trench_replicates = 3;
+    pb.bins_from_command_line = true;
+    const auto vb = assemble_validation(pb, synthetic(1526.94 * 1.05, 249.6 * 0.98, 52.8 * 1.09, 1.02, 0.99));
+    CHECK(vb["bins_option"].get<int>() == 3);
+    CHECK(validation_report(vb, {}).find(" --bins 3` (version ") != std::string::npos);
+  }
   // draft 12 % low, no trench found, one lab test 4 % off: three failures, each named
   v = assemble_validation(p, synthetic(1526.94 * 0.88, std::nan(""), 52.8, 1.0, 1.04));
   const auto f = validation_failures(v);
