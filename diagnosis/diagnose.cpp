@@ -341,10 +341,17 @@ SimResult mean_result(const std::vector<SimResult>& runs) {
     const bool same = r.force.x == f.force.x;
     if (r.force.fx.size() != r.force.x.size() || r.force.fz.size() != r.force.x.size() || r.force.x.size() < 2)
       throw std::invalid_argument("mean_result: a run's trace is malformed");
+    if (same) {
+      for (std::size_t i = 0; i < f.force.x.size(); ++i) {
+        out.force.fx[i] += r.force.fx[i] / K;
+        out.force.fz[i] += r.force.fz[i] / K;
+      }
+      continue;
+    }
     const LinearInterp ix(r.force.x, r.force.fx, LinearInterp::Ends::clamp), iz(r.force.x, r.force.fz, LinearInterp::Ends::clamp);
     for (std::size_t i = 0; i < f.force.x.size(); ++i) {
-      out.force.fx[i] += (same ? r.force.fx[i] : ix(f.force.x[i])) / K;
-      out.force.fz[i] += (same ? r.force.fz[i] : iz(f.force.x[i])) / K;
+      out.force.fx[i] += ix(f.force.x[i]) / K;
+      out.force.fz[i] += iz(f.force.x[i]) / K;
     }
   }
   for (std::size_t st = 0; st < f.profiles.size(); ++st) {

@@ -59,7 +59,6 @@ double trimmed_variance(std::vector<double>& v, std::vector<double>& work) {
   return k > 1 ? sum / static_cast<double>(k - 1) / 0.993887 : 0.0;
 }
 
-
 // Sum variances under AR(1) with unit marginal variance:
 // v(m) = Var(sum of m consecutive) = v(m-1) + 1 + 2 rho (1 - rho^(m-1)) / (1 - rho).
 std::vector<double> sum_variances(std::size_t n, double rho) {
