@@ -177,6 +177,23 @@ dem::Vec3 TableReader::vec3(const std::string& key, const dem::Vec3& def) {
   return has(key) ? vec3(key) : (used_.insert(key), def);
 }
 
+std::array<bool, 3> TableReader::bool3(const std::string& key, const std::array<bool, 3>& def) {
+  if (!has(key)) {
+    used_.insert(key);
+    return def;
+  }
+  const toml::node* n = get(key);
+  const toml::array* a = n ? n->as_array() : nullptr;
+  if (!a || a->size() != 3) fail(key, "an array of 3 booleans [x, y, z]");
+  std::array<bool, 3> v{};
+  for (int k = 0; k < 3; ++k) {
+    auto b = (*a)[k].value<bool>();
+    if (!b || !(*a)[k].is_boolean()) fail(key, "an array of 3 booleans [x, y, z]");
+    v[k] = *b;
+  }
+  return v;
+}
+
 int TableReader::integer_in(const std::string& key, long long def, long long lo, long long hi, const std::string& what) {
   const long long v = integer(key, def);
   if (v < lo || v > hi)

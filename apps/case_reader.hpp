@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <optional>
+#include <array>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,7 @@ class TableReader {
   std::string string(const std::string& key, const std::string& def);
   dem::Vec3 vec3(const std::string& key);
   dem::Vec3 vec3(const std::string& key, const dem::Vec3& def);
+  std::array<bool, 3> bool3(const std::string& key, const std::array<bool, 3>& def);
   std::vector<double> numbers(const std::string& key, const std::vector<double>& def);
   std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& def);   // a string or a list
   const toml::table* subtable(const std::string& key);

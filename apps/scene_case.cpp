@@ -28,6 +28,16 @@ void read_simulation(TableReader& r, dem::SimulationParams& p, RunControl& rc) {
   if (se < 0) r.fail("sort_every_rebuilds", "an integer >= 0");
   p.sort_every_rebuilds = static_cast<int>(se);
   if (r.has("bond_formation_time")) rc.bond_formation_time = r.number("bond_formation_time");
+  // periodic axes (dem/periodic.hpp): periodic = [x, y, z] booleans with the box's periodic_lo and
+  // periodic_hi (only the periodic axes' entries are used); the engine checks the box
+  p.periodic.axis = r.bool3("periodic", {false, false, false});
+  if (p.periodic.any()) {
+    p.periodic.lo = r.vec3("periodic_lo");
+    p.periodic.hi = r.vec3("periodic_hi");
+    for (int k = 0; k < 3; ++k)
+      if (p.periodic.axis[k] && !(p.periodic.hi[k] > p.periodic.lo[k]))
+        r.fail("periodic_hi", "each periodic axis's bound above its periodic_lo bound");
+  }
 }
 
 void read_materials(const toml::array* a, const std::string& file, dem::MaterialTable& m) {

@@ -107,6 +107,11 @@ void read_soil_bin(TableReader& r, dem::SoilBinSpec& s) {
   s.resettle_time = r.non_negative("resettle_time", s.resettle_time);
   s.relax_time = r.non_negative("relax_time", s.relax_time);
   s.form_bonds = r.boolean("form_bonds", s.form_bonds);
+  {
+    const std::string sides = r.string("sides", s.periodic_sides ? "periodic" : "walls");
+    if (sides != "walls" && sides != "periodic") r.fail("sides", "\"walls\" or \"periodic\"");
+    s.periodic_sides = sides == "periodic";
+  }
   s.settle_surface_energy_factor = r.non_negative("settle_surface_energy_factor", s.settle_surface_energy_factor);
   s.settle_friction_factor = r.non_negative("settle_friction_factor", s.settle_friction_factor);
   s.settle_rolling_friction_factor = r.non_negative("settle_rolling_friction_factor", s.settle_rolling_friction_factor);
@@ -236,6 +241,7 @@ nlohmann::json interaction_json(const dem::InteractionParams& p) {
 nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBinReport& r) {
   nlohmann::json j;
   j["bin"] = {{"length_m", s.length}, {"width_m", s.width}, {"depth_m", s.depth},
+              {"sides", s.periodic_sides ? "periodic (y wraps over the width)" : "walls"},
               {"frame", "x along travel in [0, length], y across in [-width/2, width/2], z up in [-depth, 0], z = 0 the levelled surface"}};
   j["particles"] = r.particles;
   j["generated"] = r.generated;
@@ -243,7 +249,7 @@ nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBi
   j["diameter"] = {{"mean_m", r.diameter_mean}, {"std_m", r.diameter_std}, {"min_m", r.diameter_min},
                    {"max_m", r.diameter_max}, {"coarse_grained", r.coarse_grained},
                    {"distribution", "normal truncated at mean +- " + std::to_string(s.truncation) + " std"}};
-  j["time_step"] = {{"dt_s", r.dt}, {"rayleigh_s", r.rayleigh}, {"stable_s", r.stable}, {"limiting", r.limiting},
+  j["time_step"] = {{"dt_s", r.dt}, {"rayleigh_s", r.rayleigh}, {"stable_s", r.stable}, {"limiting", r.limiting}, {"dt_set_by", r.dt_set_by},
                     {"dt_over_rayleigh", r.rayleigh > 0 ? r.dt / r.rayleigh : 0.0}};
   j["settling"] = {{"threshold_ke_per_particle_J", r.settle_threshold},
                    {"final_ke_per_particle_J", r.ke_per_particle},
@@ -254,8 +260,10 @@ nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBi
   nlohmann::json st = nlohmann::json::array();
   for (const auto& g : r.stages)
     st.push_back({{"name", g.name}, {"steps", g.steps}, {"simulated_time_s", g.time}, {"added", g.added},
-                  {"particles", g.particles}, {"ke_per_particle_J", g.ke_per_particle}});
+                  {"particles", g.particles}, {"ke_per_particle_J", g.ke_per_particle},
+                  {"wall_seconds", g.wall_seconds}});
   j["settling"]["stages"] = st;
+  j["settling"]["bond_formation_wall_seconds"] = r.bond_formation_wall_seconds;
   j["settling"]["procedure"] = {
       {"surface_energy_factor", s.settle_surface_energy_factor},
       {"friction_factor", s.settle_friction_factor},

@@ -16,6 +16,8 @@ nlohmann::json simulation_summary(const dem::Simulation& sim) {
   j["rayleigh_step"] = ts.rayleigh;
   j["stable_step"] = ts.stable;
   j["stable_step_limited_by"] = ts.limiting;
+  j["dt_set_by"] = ts.dt_set_by;
+  j["time_step_limits_left_out"] = ts.left_out;
   j["dt_over_stable"] = ts.ratio_to_stable();
   j["dt_over_rayleigh"] = ts.ratio_to_rayleigh();
   for (const auto& l : ts.limits) j["time_step_limits"][l.what] = l.step;

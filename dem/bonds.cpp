@@ -63,6 +63,22 @@ struct Reader {
 BondModel::BondModel(Simulation& sim, std::uint64_t seed) : sim_(sim), seed_(seed) {
   sim_.add_force_provider([this](Simulation&) { add_forces(); });
   sim_.add_rebuild_listener([this](Simulation&, const std::vector<Index>& m) { on_rebuild(m); });
+  // The stable step counts bond limits only where bonds can act (dem/timestep.hpp): before
+  // formation where a formation time is set (formation by an explicit form_bonds() re-checks),
+  // afterwards the material pairs that hold an active bond.
+  sim_.set_bond_scope([this](int a, int b) { return can_bond(a, b); });
+}
+
+bool BondModel::can_bond(int a, int b) const {
+  if (!formed_flag_) return formation_time_ >= 0;
+  const ParticleStore& p = sim_.particles;
+  const int lo = std::min(a, b), hi = std::max(a, b);
+  for (const Bond& bd : bonds_) {
+    if (bd.status != BondStatus::Active || bd.ia < 0 || bd.ib < 0) continue;
+    const int ma = p.material[bd.ia], mb = p.material[bd.ib];
+    if (std::min(ma, mb) == lo && std::max(ma, mb) == hi) return true;
+  }
+  return false;
 }
 
 std::size_t BondModel::form_bonds() {
@@ -87,28 +103,27 @@ std::size_t BondModel::form_bonds() {
   };
   std::vector<Cand> cand;
   CellGrid grid;
-  grid.build(p.x, 2 * rmax * fmax);
+  const PeriodicBox& box = sim_.params.periodic;
+  std::vector<Vec3> xw(p.x);   // positions in the periodic box (they may stand outside between rebuilds)
+  if (box.any())
+    for (auto& xi : xw) xi = box.wrap(xi);
+  grid.build(xw, 2 * rmax * fmax, box.any() ? &box : nullptr);
   for (std::size_t i = 0; i < n; ++i) {
     int cx, cy, cz;
-    grid.cell_coords(p.x[i], cx, cy, cz);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = cx + dx, y = cy + dy, z = cz + dz;
-          if (x < 0 || y < 0 || z < 0 || x >= grid.nx || y >= grid.ny || z >= grid.nz) continue;
-          const int c = (z * grid.ny + y) * grid.nx + x;
-          for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
-            const Index j = grid.items[k];
-            if (static_cast<std::size_t>(j) <= i) continue;
-            if (!mats.has_interaction(p.material[i], p.material[j])) continue;
-            const BondParams& bp = mats.law(p.material[i], p.material[j]).bond;
-            if (!bp.enabled) continue;
-            const double reach = (p.radius[i] + p.radius[j]) * bp.contact_radius_factor;
-            if ((p.x[i] - p.x[j]).squaredNorm() > reach * reach) continue;
-            if (p.id[i] < p.id[j]) cand.push_back({p.id[i], p.id[j], static_cast<Index>(i), j});
-            else cand.push_back({p.id[j], p.id[i], j, static_cast<Index>(i)});
-          }
-        }
+    grid.cell_coords(xw[i], cx, cy, cz);
+    grid.for_each_adjacent(cx, cy, cz, [&](int c) {
+      for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
+        const Index j = grid.items[k];
+        if (static_cast<std::size_t>(j) <= i) continue;
+        if (!mats.has_interaction(p.material[i], p.material[j])) continue;
+        const BondParams& bp = mats.law(p.material[i], p.material[j]).bond;
+        if (!bp.enabled) continue;
+        const double reach = (p.radius[i] + p.radius[j]) * bp.contact_radius_factor;
+        if (box.min_image(p.x[i] - p.x[j]).squaredNorm() > reach * reach) continue;
+        if (p.id[i] < p.id[j]) cand.push_back({p.id[i], p.id[j], static_cast<Index>(i), j});
+        else cand.push_back({p.id[j], p.id[i], j, static_cast<Index>(i)});
+      }
+    });
   }
   std::sort(cand.begin(), cand.end(), [](const Cand& u, const Cand& v) { return u.a != v.a ? u.a < v.a : u.b < v.b; });
   std::mt19937_64 rng(seed_);
@@ -130,7 +145,7 @@ std::size_t BondModel::form_bonds() {
     b.coeffs.sigma_max = bp.normal_strength * ss;
     b.coeffs.tau_max = bp.shear_strength * ss;
     b.coeffs.max_distance = bp.break_on_separation ? (p.radius[c.ia] + p.radius[c.ib]) * bp.contact_radius_factor : 0.0;
-    const Vec3 d = p.x[c.ia] - p.x[c.ib];
+    const Vec3 d = box.min_image(p.x[c.ia] - p.x[c.ib]);
     const double dist = d.norm();
     b.state.axis = dist > 0 ? Vec3(d / dist) : Vec3::UnitX();
     bonds_.push_back(b);
@@ -145,6 +160,7 @@ std::size_t BondModel::form_bonds() {
   bta_.assign(bonds_.size(), Vec3::Zero());
   btb_.assign(bonds_.size(), Vec3::Zero());
   build_adjacency();
+  sim_.recheck_time_step();   // the bonds' limits now count: an unsafe dt is refused
   return bonds_.size();
 }
 
@@ -242,6 +258,8 @@ void BondModel::add_forces() {
   const Vec3* v = p.v.data();
   const Vec3* w = p.w.data();
   const double* rad = p.radius.data();
+  const PeriodicBox& box = sim_.params.periodic;
+  const bool periodic = box.any();
   std::size_t nbreak = 0;
   std::vector<unsigned char>& just = just_;
   just.assign(nb, 0);
@@ -250,7 +268,7 @@ void BondModel::add_forces() {
     Bond& b = bonds_[k];
     if (b.status != BondStatus::Active) continue;
     const Index i = b.ia, j = b.ib;
-    const Vec3 d = x[i] - x[j];
+    const Vec3 d = periodic ? box.min_image(x[i] - x[j]) : Vec3(x[i] - x[j]);
     const double dist = d.norm();
     terms::BondGeometry g;
     g.n = d / dist;
@@ -485,6 +503,7 @@ void BondModel::deserialize(const std::string& data) {
   bta_.assign(bonds_.size(), Vec3::Zero());
   btb_.assign(bonds_.size(), Vec3::Zero());
   build_adjacency();
+  sim_.recheck_time_step();
 }
 
 }  // namespace dem

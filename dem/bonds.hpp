@@ -60,6 +60,8 @@ class BondModel {
   std::size_t form_bonds();
   // Forms automatically at the first step whose time >= t (s); t < 0: never (the default).
   void set_formation_time(double t) { formation_time_ = t; }
+  // Whether bonds between materials a and b exist or can form (the simulation's bond scope).
+  bool can_bond(int a, int b) const;
   double formation_time() const { return formation_time_; }
   bool is_formed() const { return formed_flag_; }
 

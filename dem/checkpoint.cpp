@@ -87,6 +87,12 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
   w.vec(s.x_build);
   w.vec(s.wall_point); w.vec(s.wall_base); w.vec(s.wall_shift);
   w.vec(s.contacts);
+  {   // version 3: the periodic box (axes as 0/1 bytes, then lo and hi)
+    const PeriodicBox& B = sim.params.periodic;
+    for (int k = 0; k < 3; ++k) w.pod<std::uint8_t>(B.axis[k] ? 1 : 0);
+    for (int k = 0; k < 3; ++k) w.pod(B.lo[k]);
+    for (int k = 0; k < 3; ++k) w.pod(B.hi[k]);
+  }
   w.str(extra);
   std::string head(kMagic, 8);
   Writer h;
@@ -119,8 +125,8 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   std::uint64_t len;
   std::memcpy(&ver, all.data() + 8, 4);
   std::memcpy(&len, all.data() + 12, 8);
-  if (ver != kCheckpointVersion && ver != 1)
-    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads versions 1 and " +
+  if (ver < 1 || ver > kCheckpointVersion)
+    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads versions 1 to " +
                           std::to_string(kCheckpointVersion));
   if (all.size() != 20 + len + 8) throw CheckpointError(path + ": truncated or padded state file");
   const std::string_view payload = std::string_view(all).substr(20, len);
@@ -170,6 +176,23 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   for (const auto& c : s.contacts)
     if (!(std::isfinite(c.jkr_s) && c.jkr_s >= 0) || !c.shear.allFinite() || !c.roll.allFinite())
       throw CheckpointError(path + ": contact history with a non-finite or negative value");
+  PeriodicBox box;   // versions 1 and 2: no periodic axes
+  if (ver >= 3) {
+    for (int k = 0; k < 3; ++k) {
+      const auto b = r.pod<std::uint8_t>();
+      if (b > 1) throw CheckpointError(path + ": corrupt periodic box");
+      box.axis[k] = b == 1;
+    }
+    for (int k = 0; k < 3; ++k) box.lo[k] = r.pod<double>();
+    for (int k = 0; k < 3; ++k) box.hi[k] = r.pod<double>();
+  }
+  const PeriodicBox& want = sim.params.periodic;
+  bool same = box.axis == want.axis;
+  for (int k = 0; k < 3 && same; ++k)
+    if (want.axis[k]) same = box.lo[k] == want.lo[k] && box.hi[k] == want.hi[k];
+  if (!same)
+    throw CheckpointError(path + ": the state's periodic box (axes '" + box.axes_text() +
+                          "') differs from the case's (axes '" + want.axes_text() + "' and their bounds)");
   std::string extra = r.str();
   if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
   for (int m : p.material)

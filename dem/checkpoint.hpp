@@ -12,7 +12,7 @@
 
 namespace dem {
 
-constexpr unsigned kCheckpointVersion = 2;   // 2: contacts carry the JKR warm start (jkr_s)
+constexpr unsigned kCheckpointVersion = 3;   // 2: contacts carry the JKR warm start (jkr_s); 3: the periodic box
 
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -9,7 +9,7 @@
 
 namespace dem {
 
-void CellGrid::build(const std::vector<Vec3>& x, double cell_size) {
+void CellGrid::build(const std::vector<Vec3>& x, double cell_size, const PeriodicBox* box) {
   const std::size_t n = x.size();
   Vec3 mn = Vec3::Constant(0), mx = Vec3::Constant(0);
   if (n) {
@@ -20,19 +20,32 @@ void CellGrid::build(const std::vector<Vec3>& x, double cell_size) {
     }
   }
   if (!mn.allFinite() || !mx.allFinite()) throw std::runtime_error("neighbour search: non-finite particle position");
+  for (int k = 0; k < 3; ++k) {
+    wrap[k] = box && box->axis[k];
+    if (wrap[k]) {   // the whole period, whatever the particles span
+      mn[k] = box->lo[k];
+      mx[k] = box->hi[k];
+    }
+  }
   h = cell_size;
   // keep the number of cells bounded (sparse or very spread systems): at most ~ 8 N + 64
   const double max_cells = 8.0 * static_cast<double>(n) + 64.0;
+  int cells_along[3];
   for (;;) {
-    Vec3 ext = (mx - mn) / h;
-    double cells = (std::floor(ext.x()) + 1) * (std::floor(ext.y()) + 1) * (std::floor(ext.z()) + 1);
+    double cells = 1;
+    for (int k = 0; k < 3; ++k) {
+      const double ext = (mx[k] - mn[k]) / h;
+      cells_along[k] = wrap[k] ? std::max(1, static_cast<int>(std::floor(ext))) : static_cast<int>(std::floor(ext)) + 1;
+      cells *= cells_along[k];
+    }
     if (cells <= max_cells) break;
     h *= 1.26;
   }
   lo = mn;
-  nx = static_cast<int>(std::floor((mx.x() - mn.x()) / h)) + 1;
-  ny = static_cast<int>(std::floor((mx.y() - mn.y()) / h)) + 1;
-  nz = static_cast<int>(std::floor((mx.z() - mn.z()) / h)) + 1;
+  nx = cells_along[0];
+  ny = cells_along[1];
+  nz = cells_along[2];
+  for (int k = 0; k < 3; ++k) hc[k] = wrap[k] ? (mx[k] - mn[k]) / cells_along[k] : h;
   const std::size_t nc = static_cast<std::size_t>(nx) * ny * nz;
   start.assign(nc + 1, 0);
   std::vector<std::int32_t> cell(n);
@@ -49,18 +62,19 @@ void CellGrid::build(const std::vector<Vec3>& x, double cell_size) {
 }
 
 void CellGrid::cell_coords(const Vec3& p, int& cx, int& cy, int& cz) const {
-  cx = std::clamp(static_cast<int>((p.x() - lo.x()) / h), 0, nx - 1);
-  cy = std::clamp(static_cast<int>((p.y() - lo.y()) / h), 0, ny - 1);
-  cz = std::clamp(static_cast<int>((p.z() - lo.z()) / h), 0, nz - 1);
+  cx = std::clamp(static_cast<int>((p.x() - lo.x()) / hc.x()), 0, nx - 1);
+  cy = std::clamp(static_cast<int>((p.y() - lo.y()) / hc.y()), 0, ny - 1);
+  cz = std::clamp(static_cast<int>((p.z() - lo.z()) / hc.z()), 0, nz - 1);
 }
 
 void build_half_list(const ParticleStore& p, double skin, double margin, NeighborList& out, CellGrid& grid,
-                     int threads) {
+                     int threads, const PeriodicBox* box) {
   const std::size_t n = p.size();
   double rmax = 0;
   for (double r : p.radius) rmax = std::max(rmax, r);
   const double reach = skin + margin;
-  grid.build(p.x, 2 * rmax + reach);
+  const bool periodic = box && box->any();
+  grid.build(p.x, 2 * rmax + reach, periodic ? box : nullptr);
   const int nthreads = std::max(1, threads);
   std::vector<std::vector<Index>> part(nthreads);
   std::vector<std::uint32_t> count(n + 1, 0);
@@ -78,25 +92,15 @@ void build_half_list(const ParticleStore& p, double skin, double margin, Neighbo
       int cx, cy, cz;
       grid.cell_coords(xi, cx, cy, cz);
       const std::size_t before = mine.size();
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = cz + dz;
-        if (z < 0 || z >= grid.nz) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = cy + dy;
-          if (y < 0 || y >= grid.ny) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int xx = cx + dx;
-            if (xx < 0 || xx >= grid.nx) continue;
-            const int c = (z * grid.ny + y) * grid.nx + xx;
-            for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
-              const Index j = grid.items[k];
-              if (static_cast<std::size_t>(j) <= i) continue;
-              const double cut = ri + p.radius[j] + reach;
-              if ((p.x[j] - xi).squaredNorm() < cut * cut) mine.push_back(j);
-            }
-          }
+      grid.for_each_adjacent(cx, cy, cz, [&](int c) {
+        for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
+          const Index j = grid.items[k];
+          if (static_cast<std::size_t>(j) <= i) continue;
+          const double cut = ri + p.radius[j] + reach;
+          const Vec3 d = periodic ? box->min_image(p.x[j] - xi) : Vec3(p.x[j] - xi);
+          if (d.squaredNorm() < cut * cut) mine.push_back(j);
         }
-      }
+      });
       std::sort(mine.begin() + before, mine.end());
       count[i + 1] = static_cast<std::uint32_t>(mine.size() - before);
     }

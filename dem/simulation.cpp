@@ -45,7 +45,7 @@ void Simulation::initialize() {
   compute_forces();
 }
 
-void Simulation::prepare() {
+void Simulation::prepare(bool strict_box) {
   const std::size_t n = particles.size();
   const int nm = materials.size();
   if (!(std::isfinite(params.dt) && params.dt > 0)) fail("simulation.dt must be a finite time step > 0 s");
@@ -88,10 +88,72 @@ void Simulation::prepare() {
       if (used[a * nm + b] && L.jkr)
         margin_ = std::max(margin_, terms::CohesionJkr::critical_overlap(rmax, L.gamma, L.E_star));
     }
+  check_periodic(rmax, strict_box);
   need_roll_ = materials.any_rolling(RollingModel::ElasticPlastic);
   need_flags_ = materials.any_jkr();
 
-  ts_report_ = compute_time_step_report(particles, materials, walls, params.dt, params.max_impact_velocity);
+  check_time_step();
+  omp_set_num_threads(params.threads);
+  fbuf_.assign(params.threads, {});
+  tbuf_.assign(params.threads, {});
+  wall_force_.assign(walls.size(), Vec3::Zero());
+  wall_shift_.assign(walls.size(), Vec3::Zero());
+  if (wall_lists_.size() != walls.size()) wall_lists_.assign(walls.size(), {});
+  initialized_ = true;
+}
+
+void Simulation::check_periodic(double rmax, bool strict_box) const {
+  const PeriodicBox& B = params.periodic;
+  if (!B.any()) return;
+  const char* names[3] = {"x", "y", "z"};
+  const double need = 2 * (2 * rmax + margin_ + skin_);
+  for (int k = 0; k < 3; ++k) {
+    if (!B.axis[k]) continue;
+    const std::string ax = names[k];
+    if (!(std::isfinite(B.lo[k]) && std::isfinite(B.hi[k]) && B.hi[k] > B.lo[k]))
+      fail("simulation.periodic: the " + ax + " bounds must be finite with lo < hi");
+    if (B.length(k) < need) {
+      std::ostringstream os;
+      os << "simulation.periodic: the " << ax << " period " << B.length(k)
+         << " m is shorter than twice the largest cut-off plus the skin, 2 x (2 r_max + adhesion margin + skin) = " << need
+         << " m (a particle would meet two images of another)";
+      fail(os.str());
+    }
+  }
+  // particles inside the box (a restored state may stand up to half the skin outside)
+  const double tol = strict_box ? 0.0 : skin_;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (B.axis[k] && !(particles.x[i][k] >= B.lo[k] - tol && particles.x[i][k] < B.hi[k] + tol)) {
+        std::ostringstream os;
+        os << "particle " << particles.id[i] << " at " << names[k] << " = " << particles.x[i][k]
+           << " m lies outside the periodic box [" << B.lo[k] << ", " << B.hi[k] << ") m";
+        fail(os.str());
+      }
+  // walls must look the same from every image
+  for (const auto& w : walls)
+    for (int k = 0; k < 3; ++k) {
+      if (!B.axis[k]) continue;
+      const Vec3 e = Vec3::Unit(k);
+      const bool plane_ok = w.type != WallType::Plane || std::abs(w.normal.normalized().dot(e)) < 1e-12;
+      const bool cyl_ok = w.type != WallType::Cylinder ||
+                          (std::abs(w.axis.normalized().dot(e)) > 1 - 1e-12 && w.height >= B.length(k));
+      if (!plane_ok || !cyl_ok || std::abs(w.velocity.dot(e)) > 0)
+        fail("wall '" + w.name + "' is not invariant along the periodic " + names[k] +
+             " axis (a plane must be parallel to it, a cylinder's axis along it over the whole period, and it must not "
+             "move along it)");
+    }
+}
+
+TimeStepReport Simulation::time_step_report_at(double dt) const {
+  TimeStepReport rep = compute_time_step_report(particles, materials, walls, dt, params.max_impact_velocity, bond_scope_);
+  rep.dt_set_by = params.dt_set_by;
+  return rep;
+}
+
+void Simulation::check_time_step() {
+  const std::size_t n = particles.size();
+  ts_report_ = time_step_report_at(params.dt);
   if (n > 0 && params.dt > params.time_step_fraction * ts_report_.stable) {
     std::ostringstream os;
     os << "time step too large: dt = " << params.dt << " s exceeds " << params.time_step_fraction
@@ -100,13 +162,10 @@ void Simulation::prepare() {
     if (!params.force_time_step) fail(os.str() + "; reduce simulation.dt or set simulation.force_time_step = true");
     std::fprintf(stderr, "warning: %s (forced)\n", os.str().c_str());
   }
-  omp_set_num_threads(params.threads);
-  fbuf_.assign(params.threads, {});
-  tbuf_.assign(params.threads, {});
-  wall_force_.assign(walls.size(), Vec3::Zero());
-  wall_shift_.assign(walls.size(), Vec3::Zero());
-  if (wall_lists_.size() != walls.size()) wall_lists_.assign(walls.size(), {});
-  initialized_ = true;
+}
+
+void Simulation::recheck_time_step() {
+  if (initialized_) check_time_step();
 }
 
 void Simulation::move_walls() {
@@ -196,6 +255,9 @@ void Simulation::rebuild(bool allow_sort) {
       if (it != by_id.end() && it->first == id_build_[k]) cur_of_old[k] = it->second;
     }
   }
+  // 0b. periodic axes: positions back into the box (the pair loop takes the nearest image)
+  if (params.periodic.any())
+    for (auto& xi : particles.x) xi = params.periodic.wrap(xi);
   // 1. optional re-sort along a Morton curve; new_of_old maps old-build indices to new ones
   std::vector<Index> new_of_old;
   double rmax = 0;
@@ -267,12 +329,13 @@ void Simulation::rebuild(bool allow_sort) {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) {
         const double cut = particles.radius[i] + particles.radius[j] + skin_ + margin_;
-        if ((particles.x[i] - particles.x[j]).squaredNorm() < cut * cut) nl_.nbr.push_back(static_cast<Index>(j));
+        if (params.periodic.min_image(particles.x[i] - particles.x[j]).squaredNorm() < cut * cut)
+          nl_.nbr.push_back(static_cast<Index>(j));
       }
       nl_.offset[i + 1] = static_cast<std::uint32_t>(nl_.nbr.size());
     }
   } else {
-    build_half_list(particles, skin_, margin_, nl_, grid_, nt());
+    build_half_list(particles, skin_, margin_, nl_, grid_, nt(), &params.periodic);
   }
   const std::size_t np = nl_.pairs();
   shear_.assign(np, Vec3::Zero());
@@ -433,6 +496,8 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
   const int* mat = particles.material.data();
   const double dt = params.dt;
   const double margin = margin_;
+  const PeriodicBox& box = params.periodic;
+  const bool periodic = box.any();
   std::size_t contacts = 0;
   for (std::size_t i = i0; i < i1; ++i) {
     const std::uint32_t kb = nl_.offset[i], ke = nl_.offset[i + 1];
@@ -443,7 +508,7 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (std::uint32_t k = kb; k < ke; ++k) {
       const Index j = nl_.nbr[k];
-      const Vec3 d = xi - x[j];
+      const Vec3 d = periodic ? box.min_image(xi - x[j]) : Vec3(xi - x[j]);
       const double d2 = d.squaredNorm();
       const double rsum = ri + rad[j];
       const ContactLaw& L = Li[mat[j]];
@@ -571,7 +636,7 @@ void Simulation::restore(State s) {
     walls[k].point = s.wall_point[k];
     walls[k].base = s.wall_base[k];
   }
-  prepare();
+  prepare(false);   // a restored state may stand up to half the skin outside a periodic box
   // rebuild the list exactly as it was built: from the positions of the last build
   std::vector<Vec3> now = std::move(particles.x);
   particles.x = s.x_build;

@@ -21,6 +21,7 @@
 #include "dem/material.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/particles.hpp"
+#include "dem/periodic.hpp"
 #include "dem/timestep.hpp"
 #include "dem/walls.hpp"
 
@@ -36,6 +37,8 @@ struct SimulationParams {
   double time_step_fraction = 0.3;        // dt must not exceed this fraction of the stable step
   bool force_time_step = false;           // accept a dt beyond the fraction (prints a warning)
   double max_impact_velocity = 2.0;       // m/s, sets the overlap used for the Hertz step limit
+  std::string dt_set_by = "given";        // what chose dt (dem::choose_time_step), for reports
+  PeriodicBox periodic;                   // periodic axes and their bounds (dem/periodic.hpp)
 };
 
 enum class Stage { Integrate, Neighbor, Pair, Wall, External, Kick, Count };
@@ -72,6 +75,15 @@ class Simulation {
   void run(long long steps, const std::function<void(const Simulation&)>& every_step = {});
 
   const TimeStepReport& time_step_report() const { return ts_report_; }
+  // Which material pairs can carry bonds; set by the bond model (dem/bonds.hpp). Without one, no
+  // bond can act and no bond limit enters the stable step.
+  void set_bond_scope(BondScope s) { bond_scope_ = std::move(s); }
+  const BondScope& bond_scope() const { return bond_scope_; }
+  // The time-step report of the present particles, walls and bond scope at the given dt.
+  TimeStepReport time_step_report_at(double dt) const;
+  // Recomputes the report (after bonds formed or were loaded) and refuses an unsafe dt as
+  // initialize() does; a no-op before initialize().
+  void recheck_time_step();
   double skin() const { return skin_; }
   double adhesion_margin() const { return margin_; }
 
@@ -124,7 +136,8 @@ class Simulation {
   bool brute_force_neighbors = false;
 
  private:
-  void prepare();   // validation, time-step check, buffers
+  void prepare(bool strict_box = true);   // validation, time-step check, buffers
+  void check_periodic(double rmax, bool strict_box) const;
   void rebuild(bool allow_sort);
   void compute_forces();
   // Contacts of particles [i0, i1) with their half-list partners / of entries [k0, k1) of wall
@@ -138,6 +151,8 @@ class Simulation {
   bool initialized_ = false, dirty_ = true;
   double skin_ = 0, margin_ = 0;
   TimeStepReport ts_report_;
+  BondScope bond_scope_ = no_bonds();
+  void check_time_step();
   NeighborList nl_;
   CellGrid grid_;
   std::vector<Vec3> shear_, roll_;

@@ -140,32 +140,26 @@ std::size_t count_rule_pairs(const Simulation& sim) {
     for (int b = 0; b < nm; ++b)
       if (sim.materials.has_interaction(a, b) && sim.materials.law(a, b).bond.enabled)
         fmax = std::max(fmax, sim.materials.law(a, b).bond.contact_radius_factor);
-  const double h = 2 * rmax * fmax;
-  Vec3 lo = p.x[0];
-  for (const auto& x : p.x) lo = lo.cwiseMin(x);
-  using Key = std::tuple<long, long, long>;
-  auto cell_of = [&](const Vec3& x) {
-    return Key{static_cast<long>(std::floor((x.x() - lo.x()) / h)), static_cast<long>(std::floor((x.y() - lo.y()) / h)),
-               static_cast<long>(std::floor((x.z() - lo.z()) / h))};
-  };
-  std::map<Key, std::vector<std::size_t>> cells;
-  for (std::size_t i = 0; i < n; ++i) cells[cell_of(p.x[i])].push_back(i);
+  const PeriodicBox& box = sim.params.periodic;
+  std::vector<Vec3> xw(p.x);
+  if (box.any())
+    for (auto& xi : xw) xi = box.wrap(xi);
+  CellGrid grid;
+  grid.build(xw, 2 * rmax * fmax, box.any() ? &box : nullptr);
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto [cx, cy, cz] = cell_of(p.x[i]);
-    for (long dx = -1; dx <= 1; ++dx)
-      for (long dy = -1; dy <= 1; ++dy)
-        for (long dz = -1; dz <= 1; ++dz) {
-          auto it = cells.find(Key{cx + dx, cy + dy, cz + dz});
-          if (it == cells.end()) continue;
-          for (std::size_t j : it->second) {
-            if (j <= i) continue;
-            const ContactLaw& L = sim.materials.law(p.material[i], p.material[j]);
-            if (!L.bond.enabled) continue;
-            const double lim = (p.radius[i] + p.radius[j]) * L.bond.contact_radius_factor;
-            if ((p.x[i] - p.x[j]).squaredNorm() <= lim * lim) ++count;
-          }
-        }
+    int cx, cy, cz;
+    grid.cell_coords(xw[i], cx, cy, cz);
+    grid.for_each_adjacent(cx, cy, cz, [&](int c) {
+      for (std::int32_t k = grid.start[c]; k < grid.start[c + 1]; ++k) {
+        const std::size_t j = static_cast<std::size_t>(grid.items[k]);
+        if (j <= i) continue;
+        const ContactLaw& L = sim.materials.law(p.material[i], p.material[j]);
+        if (!L.bond.enabled) continue;
+        const double lim = (p.radius[i] + p.radius[j]) * L.bond.contact_radius_factor;
+        if (box.min_image(p.x[i] - p.x[j]).squaredNorm() <= lim * lim) ++count;
+      }
+    });
   }
   return count;
 }
@@ -391,8 +385,14 @@ SoilBinSetup setup_soil_bin(const SoilBinSpec& spec, Simulation& sim) {
   };
   plane("bin_start", Vec3(0, 0, 0), Vec3(1, 0, 0));
   plane("bin_end", Vec3(L, 0, 0), Vec3(-1, 0, 0));
-  plane("bin_right", Vec3(0, -hw, 0), Vec3(0, 1, 0));
-  plane("bin_left", Vec3(0, hw, 0), Vec3(0, -1, 0));
+  if (spec.periodic_sides) {   // y wraps over the bin's width
+    sim.params.periodic.axis = {false, true, false};
+    sim.params.periodic.lo = Vec3(0, -hw, -D);
+    sim.params.periodic.hi = Vec3(L, hw, 0);
+  } else {
+    plane("bin_right", Vec3(0, -hw, 0), Vec3(0, 1, 0));
+    plane("bin_left", Vec3(0, hw, 0), Vec3(0, -1, 0));
+  }
   plane("bin_bottom", Vec3(0, 0, -D), Vec3(0, 0, 1));
   // params; the time step from one smallest particle per layer
   SimulationParams& P = sim.params;
@@ -403,13 +403,16 @@ SoilBinSetup setup_soil_bin(const SoilBinSpec& spec, Simulation& sim) {
   ParticleStore probe;
   for (int a = 0; a < n; ++a)
     probe.add(a + 1, 0.5 * spec.min_diameter(), spec.layers[a].soil.density, su.layer_material[a], Vec3(0.5 * L, 0, -0.5 * D));
-  su.time_step = compute_time_step_report(probe, sim.materials, sim.walls, 1.0, P.max_impact_velocity);
+  // bond limits only when this bin forms bonds (a loaded bonded state re-checks, dem/bonds.cpp)
+  su.time_step = compute_time_step_report(probe, sim.materials, sim.walls, 1.0, P.max_impact_velocity,
+                                          spec.form_bonds ? BondScope{} : no_bonds());
   if (spec.dt > 0) {
-    P.dt = spec.dt;
+    su.time_step.dt = P.dt = spec.dt;
+    su.time_step.dt_set_by = "soil_bin.dt";
   } else {
-    P.dt = std::min(spec.rayleigh_fraction * su.time_step.rayleigh, 0.9 * P.time_step_fraction * su.time_step.stable);
+    P.dt = choose_time_step(su.time_step, spec.rayleigh_fraction, P.time_step_fraction);
   }
-  su.time_step.dt = P.dt;
+  P.dt_set_by = su.time_step.dt_set_by;
   return su;
 }
 
@@ -492,6 +495,7 @@ struct Builder {
     sr.name = name;
     sr.added = added;
     const double t0 = sim.time;
+    const auto w0 = std::chrono::steady_clock::now();
     long long s = 0;
     for (;;) {
       sim.step();
@@ -518,6 +522,7 @@ struct Builder {
     sr.steps = s;
     sr.time = sim.time - t0;
     sr.particles = sim.particles.size();
+    sr.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     rep.settle_steps += s;
     rep.settle_time += sr.time;
     rep.stages.push_back(sr);
@@ -542,6 +547,7 @@ struct Builder {
     rep.rayleigh = su.time_step.rayleigh;
     rep.stable = su.time_step.stable;
     rep.limiting = su.time_step.limiting;
+    rep.dt_set_by = su.time_step.dt_set_by;
     rep.diameter_mean = spec.mean_diameter();
     rep.diameter_std = spec.std_diameter();
     rep.diameter_min = spec.min_diameter();
@@ -623,13 +629,16 @@ struct Builder {
     rep.bonds_enabled = bonds != nullptr && spec.form_bonds;
 #if TRENCH_SOIL_BIN_HAVE_BONDS
     if (rep.bonds_enabled) {
+      const auto f0 = std::chrono::steady_clock::now();
       bonds->set_formation_time(sim.time);
       bonds->form_bonds();
+      rep.bond_formation_wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
       rep.bonds_formed = static_cast<std::size_t>(bonds->formed());
       const auto& P = sim.particles;
       for (const Bond& bd : bonds->bonds()) {
         const double rs = P.radius[bd.ia] + P.radius[bd.ib];
-        rep.max_bond_gap_ratio = std::max(rep.max_bond_gap_ratio, (P.x[bd.ia] - P.x[bd.ib]).norm() / rs);
+        rep.max_bond_gap_ratio =
+            std::max(rep.max_bond_gap_ratio, sim.params.periodic.min_image(P.x[bd.ia] - P.x[bd.ib]).norm() / rs);
       }
       rep.bond_rule_pairs = count_rule_pairs(sim);
     }
@@ -709,7 +718,7 @@ std::vector<SoilLayerReport> measure_layers(const SoilBinSpec& spec, const Simul
     for (std::uint32_t q = nl.offset[i]; q < nl.offset[i + 1]; ++q) {
       const std::size_t j = static_cast<std::size_t>(nl.nbr[q]);
       const double rs = p.radius[i] + p.radius[j];
-      if ((p.x[i] - p.x[j]).squaredNorm() >= rs * rs) continue;
+      if (sim.params.periodic.min_image(p.x[i] - p.x[j]).squaredNorm() >= rs * rs) continue;
       if (lay[i] >= 0) contacts[lay[i]] += 1;
       if (lay[j] >= 0) contacts[lay[j]] += 1;
     }
@@ -783,6 +792,7 @@ std::string soil_bin_spec_summary(const SoilBinSpec& spec) {
   os << "steel.shear_modulus = " << fmt(spec.steel.shear_modulus) << "\n";
   os << "steel.youngs_modulus = " << fmt(spec.steel.youngs_modulus) << "\n";
   os << "steel.poisson = " << fmt(spec.steel.poisson) << "\n";
+  if (spec.periodic_sides) os << "sides = periodic\n";   // written only when set: older states stay valid
   os << "layers = " << spec.layers.size() << "\n";
   for (std::size_t k = 0; k < spec.layers.size(); ++k) {
     const SoilLayerSpec& L = spec.layers[k];

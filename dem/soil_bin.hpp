@@ -84,6 +84,10 @@ struct SoilBinSpec {
   double resettle_time = 0.02;            // s, minimum re-settling after the trim
   double relax_time = 0.02;               // s, minimum relaxation of the bonded bed
   bool form_bonds = true;
+  // The bin's sides (y = +-width/2): "walls", smooth steel planes (the paper's bin), or periodic
+  // (the soil beside a field trench is held by more soil, issue #19): the y axis then wraps with
+  // the bin's width as its period; the ends and the bottom keep their walls.
+  bool periodic_sides = false;
   // Settling without cohesion (EDEM practice: generate, settle, then switch cohesion and bonds
   // on). While the layers rain down and settle, every soil pair (soil-soil, cross-layer and
   // soil-steel) uses its layer's parameters with the surface energy, static friction and rolling
@@ -159,6 +163,7 @@ struct SoilStageReport {
   double ke_per_particle = 0;  // at its end, J
   std::size_t particles = 0;   // at its end
   std::size_t added = 0;       // particles generated at its start
+  double wall_seconds = 0;     // the stage's wall-clock time
 };
 
 struct SoilLayerReport {
@@ -186,6 +191,7 @@ struct SoilBinReport {
   bool coarse_grained = false;
   double dt = 0, rayleigh = 0, stable = 0;
   std::string limiting;
+  std::string dt_set_by;               // what chose dt (dem::choose_time_step)
   double settle_threshold = 0;         // J per particle
   double ke_per_particle = 0;          // at the end, J
   double settle_time = 0;              // simulated seconds of all stages
@@ -197,6 +203,7 @@ struct SoilBinReport {
   bool bonds_enabled = false;
   std::size_t bonds_formed = 0, bonds_broken = 0, bonds_active = 0;
   double bonds_per_particle = 0;
+  double bond_formation_wall_seconds = 0;
   double max_bond_gap_ratio = 0;       // largest distance/(r_i+r_j) over bonded pairs at formation
   std::size_t bond_rule_pairs = 0;     // pairs the formation rule allows at formation (own count)
   std::size_t layer_mismatches = 0;    // particles whose final depth is outside their layer

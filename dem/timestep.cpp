@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <sstream>
 
 namespace dem {
 
@@ -19,10 +20,28 @@ struct Size {
 };
 }  // namespace
 
+BondScope no_bonds() {
+  return [](int, int) { return false; };
+}
+
+double choose_time_step(TimeStepReport& rep, double rayleigh_fraction, double fraction) {
+  const double by_rayleigh = rayleigh_fraction * rep.rayleigh, by_stable = 0.9 * fraction * rep.stable;
+  std::ostringstream os;
+  if (by_rayleigh <= by_stable)
+    os << rayleigh_fraction << " x Rayleigh step";
+  else
+    os << "0.9 x " << fraction << " x stable step (" << rep.limiting << ")";
+  rep.dt = std::min(by_rayleigh, by_stable);
+  rep.dt_set_by = os.str();
+  return rep.dt;
+}
+
 TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTable& mats,
-                                        const std::vector<Wall>& walls, double dt, double v) {
+                                        const std::vector<Wall>& walls, double dt, double v,
+                                        const BondScope& bond_scope) {
   TimeStepReport rep;
   rep.dt = dt;
+  rep.dt_set_by = "given";
   std::map<int, Size> sizes;
   for (std::size_t i = 0; i < p.size(); ++i) {
     Size& s = sizes[p.material[i]];
@@ -38,7 +57,7 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
   }
   // ra, rb: the smallest radii of the two materials; ma, mb their masses (rb = inf for a wall)
   auto contact_limits = [&](const std::string& tag, const ContactLaw& L, double R, double mstar, double Iroll,
-                            double ra, double rb, double ma, double mb) {
+                            double ra, double rb, double ma, double mb, bool bondable) {
     const double dmax = std::pow(15.0 * mstar * v * v / (16.0 * L.E_star * std::sqrt(R)), 0.4);
     const double a = std::sqrt(R * dmax);
     const double Sn = 2 * L.E_star * a, St = 8 * L.G_star * a;
@@ -48,7 +67,9 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
       const double kr = 2.25 * Sn * L.mu_r * L.mu_r * R * R;
       rep.limits.push_back({"rolling " + tag, 2 * std::sqrt(Iroll / kr)});
     }
-    if (L.bond.enabled) {
+    if (L.bond.enabled && !bondable)
+      rep.left_out.push_back("bond " + tag + ": no bond exists or can form");
+    if (L.bond.enabled && bondable) {
       // Bonding V2 (dem/terms/bond_v2.hpp) between the smallest spheres of the two materials
       // (bond stiffness ~ r^2, mass ~ r^3: the smallest give the shortest period).
       //  axial    k = S_n A (+ Hertz in parallel when compressed) against m*
@@ -84,7 +105,8 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
       const double mb = B.density * 4.0 / 3 * std::numbers::pi * rb * rb * rb;
       const double R = ra * rb / (ra + rb), ms = ma * mb / (ma + mb);
       const double Ia = 0.4 * ma * ra * ra + ma * ra * ra, Ib = 0.4 * mb * rb * rb + mb * rb * rb;
-      contact_limits(A.name + "-" + B.name, mats.law(a, b), R, ms, 1 / (1 / Ia + 1 / Ib), ra, rb, ma, mb);
+      const bool bondable = !bond_scope || bond_scope(a, b);
+      contact_limits(A.name + "-" + B.name, mats.law(a, b), R, ms, 1 / (1 / Ia + 1 / Ib), ra, rb, ma, mb, bondable);
     }
   // particle-wall
   std::map<int, bool> wall_mats;
@@ -96,7 +118,7 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
       const double r = sa.r_min, m = A.density * 4.0 / 3 * std::numbers::pi * r * r * r;
       ContactLaw L = mats.law(a, wm);
       L.bond.enabled = false;   // walls are never bonded
-      contact_limits(A.name + "-" + mats.material(wm).name + " (wall)", L, r, m, 1.4 * m * r * r, r, r, m, m);
+      contact_limits(A.name + "-" + mats.material(wm).name + " (wall)", L, r, m, 1.4 * m * r * r, r, r, m, m, false);
     }
   rep.stable = std::numeric_limits<double>::infinity();
   for (const auto& l : rep.limits)

@@ -15,6 +15,10 @@
 //                 Details and the derivation are in dem/timestep.cpp.
 //  The stable step is the smallest of them. A case whose dt exceeds `fraction` x stable step is
 //  refused unless forced.
+//  Only what can act sets the step (issue #20): the bond limits of an interaction count only where
+//  the bond scope says bonds exist or can form (a Simulation's scope comes from its bond model;
+//  without one no bond can act), and a limit left out is listed in `left_out` with the reason.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,12 +33,20 @@ struct TimeStepLimit {
   double step;        // s
 };
 
+// Which pairs of material indices (a <= b) can carry a bond. An empty scope means every interaction
+// whose law enables bonds (the conservative reading, for set-ups that will form bonds).
+using BondScope = std::function<bool(int, int)>;
+// A scope for set-ups in which no bond exists or can form.
+BondScope no_bonds();
+
 struct TimeStepReport {
   double dt = 0;
   double rayleigh = 0;
   double stable = 0;
   std::string limiting;
+  std::string dt_set_by;                 // what chose dt (choose_time_step), or "given"
   std::vector<TimeStepLimit> limits;
+  std::vector<std::string> left_out;     // limits not counted, with why
   double ratio_to_stable() const { return stable > 0 ? dt / stable : 0; }
   double ratio_to_rayleigh() const { return rayleigh > 0 ? dt / rayleigh : 0; }
 };
@@ -42,6 +54,11 @@ struct TimeStepReport {
 double rayleigh_step(double radius, double density, double shear_modulus, double poisson);
 
 TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTable& mats,
-                                        const std::vector<Wall>& walls, double dt, double max_impact_velocity);
+                                        const std::vector<Wall>& walls, double dt, double max_impact_velocity,
+                                        const BondScope& bonds = {});
+
+// The automatic step: dt = min(rayleigh_fraction x Rayleigh, 0.9 x fraction x stable step); sets
+// rep.dt and names in rep.dt_set_by which of the two chose it. Returns dt.
+double choose_time_step(TimeStepReport& rep, double rayleigh_fraction, double fraction);
 
 }  // namespace dem

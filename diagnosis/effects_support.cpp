@@ -168,8 +168,7 @@ std::size_t edit_bonds(TrenchSetup& s, const std::function<bool(const BondView&,
 
 void reprepare(dem::Simulation& sim, EffectReport* report) {
   if (sim.particles.size() > 0 && !sim.params.force_time_step) {
-    const dem::TimeStepReport ts = dem::compute_time_step_report(sim.particles, sim.materials, sim.walls, sim.params.dt,
-                                                                 sim.params.max_impact_velocity);
+    const dem::TimeStepReport ts = sim.time_step_report_at(sim.params.dt);
     if (ts.stable > 0 && sim.params.dt > sim.params.time_step_fraction * ts.stable) {
       const double dt = 0.9 * sim.params.time_step_fraction * ts.stable;
       if (report) {

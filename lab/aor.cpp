@@ -39,7 +39,7 @@ AorReport run_aor(const AorSpec& spec, dem::Simulation& sim, const std::function
   const auto wall0 = std::chrono::steady_clock::now();
   AorReport rep;
   const LabSoil& soil = spec.soil;
-  LabSetup su = setup_lab(soil, sim);
+  LabSetup su = setup_lab(soil, sim, false);   // the pile forms no bonds
   const double R = 0.5 * spec.cylinder_diameter;
   const double H = spec.cylinder_height > 0 ? spec.cylinder_height : 1.25 * spec.fill_height;
   dem::Wall plate;

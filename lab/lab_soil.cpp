@@ -36,7 +36,7 @@ void LabSoil::validate() const {
   if (threads < 1) bad("threads", "must be >= 1");
 }
 
-LabSetup setup_lab(const LabSoil& soil, dem::Simulation& sim) {
+LabSetup setup_lab(const LabSoil& soil, dem::Simulation& sim, bool forms_bonds) {
   soil.validate();
   if (sim.particles.size() != 0 || sim.materials.size() != 0 || !sim.walls.empty())
     throw std::invalid_argument("lab: the simulation must be empty");
@@ -51,10 +51,15 @@ LabSetup setup_lab(const LabSoil& soil, dem::Simulation& sim) {
   P.skin = 0.2 * soil.max_diameter();
   dem::ParticleStore probe;
   probe.add(1, 0.5 * soil.min_diameter(), soil.layer.soil.density, su.soil, Vec3::Zero());
-  su.time_step = dem::compute_time_step_report(probe, sim.materials, sim.walls, 1.0, P.max_impact_velocity);
-  P.dt = soil.dt > 0 ? soil.dt
-                     : std::min(soil.rayleigh_fraction * su.time_step.rayleigh, 0.9 * P.time_step_fraction * su.time_step.stable);
-  su.time_step.dt = P.dt;
+  su.time_step = dem::compute_time_step_report(probe, sim.materials, sim.walls, 1.0, P.max_impact_velocity,
+                                               forms_bonds ? dem::BondScope{} : dem::no_bonds());
+  if (soil.dt > 0) {
+    su.time_step.dt = P.dt = soil.dt;
+    su.time_step.dt_set_by = "dt";
+  } else {
+    P.dt = dem::choose_time_step(su.time_step, soil.rayleigh_fraction, P.time_step_fraction);
+  }
+  P.dt_set_by = su.time_step.dt_set_by;
   return su;
 }
 

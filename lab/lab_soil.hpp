@@ -61,8 +61,8 @@ struct LabSetup {
 };
 
 // Materials (soil, steel), interactions (soil-soil, soil-steel) and params into an empty sim;
-// dt resolved as the soil bin does.
-LabSetup setup_lab(const LabSoil& soil, dem::Simulation& sim);
+// dt resolved as the soil bin does; the bond limits count only when the test forms bonds.
+LabSetup setup_lab(const LabSoil& soil, dem::Simulation& sim, bool forms_bonds);
 // Installs soil-soil and soil-steel; `settling` scales the surface energy by the factor. Works on
 // an initialised simulation (re-prepared through capture()/restore()).
 void install_lab_interactions(const LabSoil& soil, const LabSetup& su, dem::Simulation& sim, bool settling);

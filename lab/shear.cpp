@@ -70,7 +70,7 @@ ShearRun run_shear_one(const ShearSpec& spec, double target, dem::Simulation& si
   run.target = target;
   run.inertial_number = spec.inertial_number(target);
   const LabSoil& soil = spec.soil;
-  LabSetup su = setup_lab(soil, sim);
+  LabSetup su = setup_lab(soil, sim, spec.bonds && soil.layer.soil_soil.bond.enabled);
   const double R = 0.5 * spec.box_diameter, h = spec.ring_height;
   const double hs = spec.specimen_height > 0 ? spec.specimen_height : 1.8 * h;
   const double area = std::numbers::pi * R * R;

@@ -1,5 +1,6 @@
 // Scene case reading: strict keys, messages that name file, line and key; output folders.
 #include <catch2/catch.hpp>
+#include <array>
 #include <filesystem>
 #include <fstream>
 
@@ -125,6 +126,31 @@ TEST_CASE("case errors name the file, the line and the key", "[apps][case]") {
   CHECK(m.find("TOML syntax error") != std::string::npos);
   // missing sections
   CHECK(error_of("[[materials]]\nname = \"a\"\ndensity = 1.0\nshear_modulus = 1.0\npoisson = 0.3\n").find("missing [simulation]") != std::string::npos);
+}
+
+TEST_CASE("periodic axes: read with their box, refused when malformed or unsafe", "[apps][case][periodic]") {
+  // the particles lie at x in [0, 0.003], the walls are a floor (parallel to x) and a cylinder
+  // (not invariant along x): without the cylinder, x periodic over [-0.02, 0.02) loads and runs
+  std::string text = replace(kGood, "threads = 1", "threads = 1\nperiodic = [true, false, false]\n"
+                                                     "periodic_lo = [-0.02, 0.0, 0.0]\nperiodic_hi = [0.02, 0.0, 0.0]");
+  const std::string no_cylinder = text.substr(0, text.find("[[walls]]\ntype = \"cylinder\"")) +
+                                  text.substr(text.find("[[particles]]"));
+  trench::cases::SceneCase sc;
+  trench::cases::load_scene(write("trench_periodic.toml", no_cylinder), sc);
+  REQUIRE(sc.sim.params.periodic.axis == std::array<bool, 3>{true, false, false});
+  REQUIRE(sc.sim.params.periodic.length(0) == Approx(0.04));
+  REQUIRE_NOTHROW(sc.sim.initialize());
+  // the cylinder cuts the period: refused when the simulation starts, naming the wall
+  trench::cases::SceneCase bad;
+  trench::cases::load_scene(write("trench_periodic_cyl.toml", text), bad);
+  REQUIRE_THROWS_WITH(bad.sim.initialize(), Catch::Contains("not invariant along the periodic x axis"));
+  // malformed keys name the key and the line
+  CHECK(error_of(replace(text, "periodic = [true, false, false]", "periodic = [true, false]")).find("'periodic': expected an array of 3 booleans") != std::string::npos);
+  CHECK(error_of(replace(text, "periodic = [true, false, false]", "periodic = [1, 0, 0]")).find("'periodic'") != std::string::npos);
+  CHECK(error_of(replace(text, "periodic_hi = [0.02, 0.0, 0.0]", "periodic_hi = [-0.03, 0.0, 0.0]")).find("'periodic_hi'") != std::string::npos);
+  const std::string m = error_of(replace(text, "periodic_lo = [-0.02, 0.0, 0.0]\n", ""));
+  CHECK(m.find("'periodic_lo'") != std::string::npos);
+  CHECK(m.find("trench_case_test.toml") != std::string::npos);
 }
 
 TEST_CASE("missing interactions are reported when the simulation starts", "[apps][case]") {

@@ -88,6 +88,8 @@ TEST_CASE("soil bin case: malformed sections name the key and the line", "[soil_
       {"[soil_bin]\n[output]\nx = 1\n", "'output'", ":"},
       {"[soil_bin]\nsettle_gravity_factor = 0.5\n", "'settle_gravity_factor'", ":2:"},      // below 1 g
       {"[soil_bin]\nsettle_surface_energy_factor = -1.0\n", "'settle_surface_energy_factor'", ":2:"},
+      {"[soil_bin]\nsides = \"open\"\n", "'sides'", ":2:"},                                        // walls or periodic
+      {"[soil_bin]\nsides = true\n", "'sides'", ":2:"},
   };
   int k = 0;
   for (const Bad& b : cases) {
@@ -153,5 +155,21 @@ settle_gravity_factor = 3.0
   CHECK(j["settling"]["procedure"]["gravity_factor"] == Approx(3.0));
   CHECK(j["layers"][0].contains("solid_fraction_interior"));
   CHECK(j["choices"]["bulk_density_note"].get<std::string>().find("particle density") != std::string::npos);
+  fs::remove(p);
+}
+
+TEST_CASE("soil bin case: the sides are walls by default, or periodic", "[soil_bin][periodic]") {
+  const std::string d = write_case("sides_default", "[soil_bin]\n");
+  trench::cases::SoilBinCase a;
+  trench::cases::load_soil_bin_case(d, a);
+  CHECK_FALSE(a.spec.periodic_sides);
+  CHECK(dem::soil_bin_spec_summary(a.spec).find("sides") == std::string::npos);   // older state files stay valid
+  const std::string p = write_case("sides_periodic", "[soil_bin]\nsides = \"periodic\"\n");
+  trench::cases::SoilBinCase b;
+  trench::cases::load_soil_bin_case(p, b);
+  CHECK(b.spec.periodic_sides);
+  // a state built with walls does not load into a periodic case: the summary differs
+  CHECK(dem::soil_bin_spec_summary(b.spec).find("sides = periodic") != std::string::npos);
+  fs::remove(d);
   fs::remove(p);
 }

@@ -717,6 +717,8 @@ TEST_CASE("bonds: the stable-step check includes the bond stiffness", "[bonds]")
   SECTION("a dt too large for stiff bonds is refused naming the bond") {
     Simulation s;
     bonded_pair(s, bond_params(1e13, 5e12), 2e-7);
+    BondModel bm(s, 1);
+    REQUIRE(bm.form_bonds() == 1);
     REQUIRE_THROWS_WITH(s.initialize(), Catch::Contains("time step too large") && Catch::Contains("bond"));
     Simulation u;   // the same pair without the bond accepts that dt
     BondParams off = bond_params(1e13, 5e12);
@@ -725,8 +727,55 @@ TEST_CASE("bonds: the stable-step check includes the bond stiffness", "[bonds]")
     REQUIRE_NOTHROW(u.initialize());
     Simulation q;   // and so does a softer bond
     bonded_pair(q, bond_params(1e10, 5e9), 2e-7);
+    BondModel qm(q, 1);
+    qm.form_bonds();
     REQUIRE_NOTHROW(q.initialize());
     REQUIRE(q.time_step_report().limiting.find("bond") != std::string::npos);
+  }
+  SECTION("bond limits count only where bonds exist or can form") {
+    // bond-enabled law, no bond model: no bond can act, the limit is left out and said so
+    Simulation s;
+    bonded_pair(s, bond_params(1e13, 5e12), 2e-7);
+    REQUIRE_NOTHROW(s.initialize());
+    REQUIRE(s.time_step_report().limiting.find("bond") == std::string::npos);
+    REQUIRE(s.time_step_report().left_out.size() == 1);
+    REQUIRE_THAT(s.time_step_report().left_out[0], Catch::Contains("bond") && Catch::Contains("no bond exists"));
+    for (const auto& l : s.time_step_report().limits) REQUIRE(l.what.rfind("bond", 0) != 0);
+    // a bond model that has not formed and has no formation time: still none
+    Simulation m;
+    bonded_pair(m, bond_params(1e13, 5e12), 2e-7);
+    BondModel mm(m, 1);
+    REQUIRE_NOTHROW(m.initialize());
+    // forming them afterwards re-checks: the bonds' limit now refuses that dt
+    REQUIRE_THROWS_WITH(mm.form_bonds(), Catch::Contains("time step too large") && Catch::Contains("bond"));
+    // a formation time makes them count from the start
+    Simulation f;
+    bonded_pair(f, bond_params(1e13, 5e12), 2e-7);
+    BondModel fm(f, 1);
+    fm.set_formation_time(0.0);
+    REQUIRE_THROWS_WITH(f.initialize(), Catch::Contains("time step too large") && Catch::Contains("bond"));
+    // after every bond broke... the pair of materials holds no active bond: a fresh report leaves
+    // the limit out again (dt is never raised during a run, only the report changes)
+    Simulation b;
+    bonded_pair(b, bond_params(1e10, 5e9, 1.0, 1.0), 1e-7);
+    b.particles.v[1] = Vec3(1.0, 0, 0);
+    BondModel bb(b, 1);
+    bb.form_bonds();
+    b.initialize();
+    REQUIRE(b.time_step_report().limiting.find("bond") != std::string::npos);
+    b.run(50);
+    REQUIRE(bb.active() == 0);
+    REQUIRE(b.time_step_report_at(b.params.dt).limiting.find("bond") == std::string::npos);
+  }
+  SECTION("choose_time_step names what chose dt") {
+    TimeStepReport r;
+    r.rayleigh = 1e-4;
+    r.stable = 1e-4;
+    r.limiting = "hertz soil-soil";
+    REQUIRE(choose_time_step(r, 0.15, 0.3) == Approx(1.5e-5));
+    REQUIRE_THAT(r.dt_set_by, Catch::Contains("Rayleigh"));
+    REQUIRE(choose_time_step(r, 0.5, 0.3) == Approx(0.27e-4));
+    REQUIRE_THAT(r.dt_set_by, Catch::Contains("stable step") && Catch::Contains("hertz soil-soil"));
   }
   // The twist and bending limits must be the real stability limits of those modes: the pure mode
   // of a bonded pair stays bounded just below the reported limit and grows just above it.

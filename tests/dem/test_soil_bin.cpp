@@ -380,3 +380,54 @@ TEST_CASE("soil bin: state files of another case, version or with a bad checksum
   }
   fs::remove_all(dir);
 }
+
+#if HAVE_BONDS
+TEST_CASE("soil bin: periodic sides wrap the width, and bonds form across the seam", "[soil_bin][periodic]") {
+  dem::SoilBinSpec spec = tiny_spec();
+  spec.periodic_sides = true;
+  Built b = build(spec);
+  const dem::Simulation& s = *b.sim;
+  for (const auto& w : s.walls) {   // the ends and the bottom only
+    CHECK(w.name != "bin_right");
+    CHECK(w.name != "bin_left");
+  }
+  CHECK(s.walls.size() == 3);
+  REQUIRE(s.params.periodic.axis == std::array<bool, 3>{false, true, false});
+  CHECK(s.params.periodic.length(1) == Approx(spec.width));
+  const double hw = 0.5 * spec.width;
+  std::size_t seam = 0;
+  for (const auto& bd : b.bonds->bonds()) {
+    const double dy = s.particles.x[bd.ia].y() - s.particles.x[bd.ib].y();
+    if (std::abs(dy) > hw) ++seam;   // only the nearest image makes these two neighbours
+  }
+  for (const auto& x : s.particles.x) {
+    CHECK(x.y() >= -hw - s.skin());
+    CHECK(x.y() < hw + s.skin());
+  }
+  INFO("bonds " << b.rep.bonds_formed << ", across the seam " << seam << ", rule pairs " << b.rep.bond_rule_pairs);
+  CHECK(seam > 5);
+  CHECK(b.rep.bonds_formed == b.rep.bond_rule_pairs);   // the independent count sees the seam too
+  CHECK(b.rep.max_bond_gap_ratio <= 1.02 + 1e-12);
+  for (const auto& L : b.rep.layers) CHECK(L.solid_fraction > TINY_MIN_SOLID_FRACTION);
+  // the report says which limit chose dt, and the bonds' limits are in it (this bin forms bonds)
+  CHECK(b.rep.limiting.find("bond") != std::string::npos);
+  CHECK(!b.rep.dt_set_by.empty());
+}
+#endif
+
+TEST_CASE("soil bin: without bonds, no bond limit sets the time step", "[soil_bin]") {
+  dem::SoilBinSpec spec = tiny_spec();
+  dem::Simulation with_bonds, without;
+  spec.form_bonds = true;
+  const dem::SoilBinSetup a = dem::setup_soil_bin(spec, with_bonds);
+  spec.form_bonds = false;
+  const dem::SoilBinSetup b = dem::setup_soil_bin(spec, without);
+  INFO("bonded: " << a.time_step.limiting << " " << a.time_step.stable << " s; unbonded: " << b.time_step.limiting << " "
+                  << b.time_step.stable << " s");
+  CHECK(a.time_step.limiting.find("bond") != std::string::npos);
+  CHECK(b.time_step.limiting.find("bond") == std::string::npos);
+  CHECK(b.time_step.stable > a.time_step.stable);
+  CHECK(!b.time_step.left_out.empty());
+  CHECK(without.params.dt >= with_bonds.params.dt);
+  CHECK(without.params.dt_set_by == b.time_step.dt_set_by);
+}
