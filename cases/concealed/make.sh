@@ -7,8 +7,13 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 bin="${1:-$root/build/trench-simulation}"
-case_file="$root/cases/diagnosis_small.toml"
-truth="$root/tests/diagnosis/concealed"
+bin="$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")"
+# Runs from the repository root with repo-relative paths: synthesize writes --case as given into
+# the truth's "base_case". (Its "recording" entry is made absolute by synthesize itself,
+# apps/cmd_synthesize.cpp; the committed truth files hold it repo-relative.)
+cd "$root"
+case_file="cases/diagnosis_small.toml"
+truth="tests/diagnosis/concealed"
 mkdir -p "$truth"
 # NN  seed  effects (each a --effect argument; "-" for none)
 specs=(
@@ -27,9 +32,9 @@ one() {
   local nn=$1 seed=$2; shift 2
   local args=()
   for e in "$@"; do [ "$e" = "-" ] || args+=(--effect "$e"); done
-  rm -rf "$root/cases/concealed/rec_$nn"
+  rm -rf "cases/concealed/rec_$nn"
   "$bin" synthesize --case "$case_file" "${args[@]}" --noise-force 3 --noise-profile 1 --seed "$seed" \
-    --threads 1 --out "$root/cases/concealed/rec_$nn" --reveal "$truth/truth_$nn.json" > "$truth/.log_$nn" 2>&1 \
+    --threads 1 --out "cases/concealed/rec_$nn" --reveal "$truth/truth_$nn.json" > "$truth/.log_$nn" 2>&1 \
     || { cat "$truth/.log_$nn" >&2; return 1; }
   grep 'run: draft' "$truth/.log_$nn" | sed "s/^/rec_$nn: /"
   rm -f "$truth/.log_$nn"
