@@ -13,6 +13,12 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(TRENCH_WITH_VTK "Build viz_offscreen (VTK 9 offscreen snapshots)" ON)
 option(TRENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
+# Opt-in: code tuned for the building machine's CPU (AVX2/AVX-512 where present). Off by default,
+# so that the binaries and the reference results stay portable; bench/RESULTS.md measures both.
+option(TRENCH_NATIVE "Compile with -march=native (not portable)" OFF)
+if(TRENCH_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 include(cmake/Dependencies.cmake)
 
