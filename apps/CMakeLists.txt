@@ -7,7 +7,7 @@ add_custom_command(OUTPUT ${EMBED_HDR}
 add_custom_target(trench_embedded DEPENDS ${EMBED_HDR})
 
 # Case reading and run plumbing shared by every subcommand.
-add_library(trench_apps_core STATIC case_reader.cpp scene_case.cpp run_output.cpp progress.cpp summary.cpp soil_bin_case.cpp
+add_library(trench_apps_core STATIC case_reader.cpp scene_case.cpp run_output.cpp run_estimate.cpp progress.cpp summary.cpp soil_bin_case.cpp
   xvfb_reexec.cpp)
 target_include_directories(trench_apps_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(trench_apps_core PUBLIC trench_dem nlohmann_json::nlohmann_json)

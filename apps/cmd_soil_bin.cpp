@@ -8,6 +8,7 @@
 
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/progress.hpp"
+#include "apps/run_estimate.hpp"
 #include "apps/run_output.hpp"
 #include "apps/soil_bin_case.hpp"
 #include "apps/soil_bin_pictures.hpp"
@@ -23,7 +24,8 @@
 
 namespace trench::apps {
 
-int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override, bool pictures) {
+int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override, bool pictures,
+                 bool allow_large) {
   cases::SoilBinCase sc;
   cases::load_soil_bin_case(case_path, sc);
   std::string source;
@@ -53,6 +55,10 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
                spec.width, spec.depth, spec.layers.size(), 1e3 * spec.mean_diameter(),
                spec.coarse_grain_diameter > 0 ? " (coarse grained)" : "", static_cast<unsigned long long>(spec.seed),
                spec.threads);
+  // the size before anything is allocated (refused beyond the memory available), and the output
+  // folder checked for writing before the build, not after it
+  check_soil_bin_fits(spec, 0.0, allow_large, "soil-bin");
+  RunOutput out(out_dir);
   std::unique_ptr<Progress> prog;
   std::string stage;
   auto on_progress = [&](const dem::SoilBinProgress& p) {
@@ -69,7 +75,6 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
   const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds, on_progress);
   if (prog) prog->finish(rep.stages.empty() ? 0.0 : rep.stages.back().steps * sim.params.dt,
                          rep.stages.empty() ? 0 : rep.stages.back().steps);
-  RunOutput out(out_dir);
   dem::save_soil_bin(out.file("soil_bin.bin").string(), sim, bonds, spec);
   nlohmann::json j;
   j["case"] = sc.path;
@@ -111,12 +116,15 @@ void register_soil_bin(CLI::App& app) {
   sub->add_option("--out", *out, "output folder (written atomically): soil_bin.bin, summary.json, case.toml, cross_section.png, side.png");
   sub->add_option("--threads", *threads, "override soil_bin.threads")->check(CLI::Range(1, 256));
   auto* pictures = new bool(true);
+  auto* allow_large = new bool(false);
+  sub->add_flag("--allow-large", *allow_large,
+                "build the bin even when its estimated memory exceeds the memory available (see the estimate printed)");
   sub->add_flag("--no-pictures{false}", *pictures,
                 "skip cross_section.png and side.png (without an X display the command re-runs itself under "
                 "xvfb-run -a when installed)");
   sub->callback([=] {
     if (*pictures) soil_bin_reexec_under_xvfb_if_needed();
-    exit_code() = run_soil_bin(*case_path, *out, *threads, *pictures);
+    exit_code() = run_soil_bin(*case_path, *out, *threads, *pictures, *allow_large);
   });
 }
 

@@ -10,5 +10,6 @@ namespace trench::apps {
 void register_soil_bin(CLI::App& app);
 // Returns 0 on success; throws CaseError / SoilBinError / std::exception on failure.
 // Draws the PNGs only when a display is there (never re-executes; the CLI callback does that).
-int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override, bool pictures = true);
+int run_soil_bin(const std::string& case_path, const std::string& out_dir, int threads_override, bool pictures = true,
+                 bool allow_large = false);
 }  // namespace trench::apps

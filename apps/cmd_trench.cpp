@@ -18,6 +18,7 @@
 
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/progress.hpp"
+#include "apps/run_estimate.hpp"
 #include "apps/run_output.hpp"
 #include "apps/soil_bin_case.hpp"
 #include "apps/summary.hpp"
@@ -44,6 +45,7 @@ std::vector<std::string>& command_line() {
 }
 
 volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_in_output = 0;   // writing the outputs: a stop is noted only
 extern "C" void on_signal(int) { g_stop = 1; }
 
 // No X display: re-exec this very command under `xvfb-run -a` when it is installed (once: the
@@ -162,6 +164,9 @@ int run_trench(const TrenchOptions& o) {
   job.resume = o.resume;
   job.pictures = o.pictures;
   job.stop_after_steps = o.stop_after_steps;
+  job.allow_large = o.allow_large;
+  job.parallel_min = o.parallel_min;
+  job.raise_at_output = o.raise_at_output;
   return run_trench_job(job);
 }
 
@@ -175,19 +180,39 @@ int run_trench_job(const TrenchJob& o) {
   const bool pictures = o.pictures && c.output.pictures;
   if (pictures) ensure_display();
 
-  // output: everything goes to DIR.partial (with the checkpoint), renamed to DIR when complete
+  // a bin to build: its size before anything is allocated or written, printed, and refused beyond
+  // the memory available
+  if (!o.resume && c.soil_bin_file.empty()) {
+    const auto& r = c.run;
+    const double travel_s = (2 * r.accel_distance + r.hold_distance + 2 * r.decel_distance) / r.field_speed + r.settle_after;
+    check_soil_bin_fits(c.spec, travel_s, o.allow_large, "run");
+  }
+
+  // output: everything goes to DIR.partial (with the checkpoint), renamed to DIR when complete.
+  // Nothing that is not a run of this program is removed or replaced (apps/run_output.hpp).
   const fs::path final_dir = o.out_dir;
   const fs::path work = final_dir.string() + ".partial";
   const fs::path ckpt = work / "checkpoint.bin";
+  check_output_target(final_dir);
   if (o.resume) {
-    if (!fs::exists(ckpt))
+    if (!fs::exists(ckpt)) {
+      if (!fs::exists(work) && fs::exists(final_dir / "summary.json")) {
+        std::fprintf(stderr, "run: --resume: %s is complete already (nothing to resume)\n", final_dir.c_str());
+        return 0;
+      }
       throw std::runtime_error("--resume: no checkpoint " + ckpt.string() + " (run without --resume to start afresh)");
+    }
+    ensure_writable_folder(work);
   } else {
-    if (fs::exists(work)) {
+    if (fs::exists(fs::symlink_status(work))) {
+      if (!fs::exists(ckpt) && !replaceable_output(work))
+        throw std::runtime_error(work.string() + " exists and is not an unfinished run of trench-simulation (no checkpoint.bin, " +
+                                 kRunMarker + " or summary.json in it); it is left alone: choose another --out or move it away");
       std::fprintf(stderr, "run: removing the unfinished run %s (use --resume to continue it)\n", work.c_str());
       fs::remove_all(work);
     }
-    fs::create_directories(work);
+    ensure_writable_folder(work);
+    mark_run_folder(work);
   }
 
   std::string mesh_label;
@@ -199,6 +224,7 @@ int run_trench_job(const TrenchJob& o) {
   if (c.spec.form_bonds) bonds = std::make_unique<dem::BondModel>(sim, c.spec.seed);
   json bin_json;
   std::string run_state;
+  int saved_threads = 0;
   const auto& spec = c.spec;
   std::fprintf(stderr, "run: soil bin %g x %g x %g m, %zu layers, particle diameter %.3g mm%s, %d thread(s)\n", spec.length,
                spec.width, spec.depth, spec.layers.size(), 1e3 * spec.mean_diameter(),
@@ -208,11 +234,22 @@ int run_trench_job(const TrenchJob& o) {
     const std::string extra = dem::read_checkpoint(ckpt.string(), "trench-run", sim);
     std::size_t pos = 0;
     const std::string magic = get_block(extra, pos);
-    if (magic != "trench-run-1") throw std::runtime_error(ckpt.string() + ": not a trench-run checkpoint of this version");
+    if (magic == "trench-run-1")
+      throw std::runtime_error(ckpt.string() + ": a checkpoint of an older version, which did not save the rigid world and "
+                                               "the tool's contact history (its resume was not exact); run the case again "
+                                               "without --resume");
+    if (magic != "trench-run-2") throw std::runtime_error(ckpt.string() + ": not a trench-run checkpoint of this version");
     bin_json = json::parse(get_block(extra, pos));
     const std::string bond_state = get_block(extra, pos);
     if (bonds) bonds->deserialize(bond_state);
     run_state = get_block(extra, pos);
+    const json meta = json::parse(get_block(extra, pos));
+    if (pos != extra.size()) throw std::runtime_error(ckpt.string() + ": trailing bytes in the trench-run section");
+    saved_threads = meta.value("threads", 0);
+    if (saved_threads != spec.threads)
+      std::fprintf(stderr, "run: warning: the run was started with %d thread(s) and resumes with %d: the threaded sums "
+                           "differ, so the result is close to but not bit for bit that of an uninterrupted run\n",
+                   saved_threads, spec.threads);
     std::fprintf(stderr, "run: resuming from %s at t = %.4f s\n", ckpt.c_str(), sim.time);
   } else if (!c.soil_bin_file.empty()) {
     dem::load_soil_bin(c.soil_bin_file, spec, sim, bonds.get());
@@ -257,7 +294,9 @@ int run_trench_job(const TrenchJob& o) {
     tool_material = setup.tool_material;
   }
   coupling::TrenchBin bin{spec.length, spec.width, spec.depth};
+  if (o.parallel_min > 0) sim.params.parallel_min_particles = o.parallel_min;
   coupling::TrenchRun run(sim, lm.mesh, tool_material, bin, c.run);
+  if (o.parallel_min > 0) run.set_tool_parallel_min_entries(o.parallel_min);
   if (o.resume) run.restore_state(run_state);
 
   // schedule of pictures
@@ -334,13 +373,15 @@ int run_trench_job(const TrenchJob& o) {
       }
     }
     if (o.stop_after_steps > 0 && run.steps() >= o.stop_after_steps) g_stop = 1;
-    if (g_stop) {
+    // (right after particles escaped, the lists are rebuilt in the next step: save after it)
+    if (g_stop && run.can_checkpoint() && !run.done()) {
       g_stop = 0;
       std::string extra;
-      put_block(extra, "trench-run-1");
+      put_block(extra, "trench-run-2");
       put_block(extra, bin_json.dump());
       put_block(extra, bonds ? bonds->serialize() : std::string());
       put_block(extra, run.serialize_state());
+      put_block(extra, json{{"threads", spec.threads}}.dump());
       dem::write_checkpoint(ckpt.string(), "trench-run", sim, extra);
       std::fprintf(stderr, "\nrun: interrupted at t = %.4f s of %.4f s: checkpoint written to %s; continue with --resume "
                            "(same options); %s is not written until the run completes\n",
@@ -349,6 +390,9 @@ int run_trench_job(const TrenchJob& o) {
     }
   }
   prog.finish(run.elapsed(), run.steps());
+  // From here on a SIGINT or SIGTERM is noted, not obeyed: the outputs take seconds, and a run
+  // whose outputs are complete is worth more than a checkpoint to redo them from.
+  g_in_output = 1;
   coupling::TrenchResults res = run.finish();
 
   // --- outputs ---
@@ -362,6 +406,7 @@ int run_trench_job(const TrenchJob& o) {
       os << b;
     }
     write_file_atomic(work / "force.csv", os.str());
+    if (o.raise_at_output > 0) std::raise(o.raise_at_output);   // tests: a signal while the outputs are written
   }
   {
     std::ostringstream os;
@@ -473,12 +518,10 @@ int run_trench_job(const TrenchJob& o) {
   if (o.on_finish) o.on_finish(run, res, j);
   write_file_atomic(work / "case.toml", source);
   write_file_atomic(work / "summary.json", j.dump(2) + "\n");
-  fs::remove(ckpt);
-  // commit: the finished folder replaces an older run under the final name
-  std::error_code ec;
-  if (fs::exists(final_dir)) fs::remove_all(final_dir, ec);
-  if (!final_dir.parent_path().empty()) fs::create_directories(final_dir.parent_path());
-  fs::rename(work, final_dir);
+  // commit: the finished folder replaces an older run under the final name, which is removed only
+  // once the new one is in place; the checkpoint goes last (a failed commit can still be resumed)
+  commit_folder(work, final_dir);
+  fs::remove(final_dir / "checkpoint.bin");
   std::fprintf(stderr,
                "run: draft %.1f N (std %.1f), vertical %.1f N; DEM sum %.1f N, sensor vs DEM %.2f %%; trench width %.0f mm, "
                "ridge height %.1f mm (%d of %zu stations); %zu particles, %zu escaped; %lld steps in %.1f s\n"
@@ -486,6 +529,13 @@ int run_trench_job(const TrenchJob& o) {
                res.draft, res.draft_std, res.vertical, res.draft_dem, 100 * res.draft_agreement, 1e3 * res.trench_width,
                1e3 * res.ridge_height, res.valid_stations, res.stations.size(), res.particles_end, res.escaped, res.steps,
                wall_s, final_dir.c_str());
+  const bool noted = g_stop != 0;
+  g_in_output = 0;
+  g_stop = 0;
+  if (noted)
+    std::fprintf(stderr, "run: a stop signal came while the outputs were being written: they were completed first, the run "
+                         "in %s is complete\n",
+                 final_dir.c_str());
   return 0;
 }
 
@@ -499,6 +549,8 @@ void register_trench(CLI::App& app) {
   sub->add_flag("--resume", o->resume, "continue an interrupted run from DIR.partial/checkpoint.bin");
   sub->add_option("--threads", o->threads, "override [soil_bin] threads")->check(CLI::Range(1, 256));
   sub->add_flag("--no-pictures{false}", o->pictures, "skip PNGs and ParaView files (no X display needed)");
+  sub->add_flag("--allow-large", o->allow_large,
+                "build the soil bin even when its estimated memory exceeds the memory available (see the estimate printed)");
   sub->callback([o] { exit_code() = run_trench(*o); });
 }
 

@@ -23,8 +23,14 @@ struct TrenchOptions {
   int threads = 0;
   bool pictures = true;
   long long stop_after_steps = 0;   // tests: act as if interrupted (SIGINT) after this many run steps
+  bool allow_large = false;         // --allow-large: build a bin beyond the available memory
+  // tests
+  std::size_t parallel_min = 0;     // > 0: fewest particles / near-tool particles for the threaded paths
+  int raise_at_output = 0;          // > 0: raise this signal once force.csv is written
 };
-// Returns 0 on success, 130 when interrupted (checkpoint written); throws on errors.
+// Returns 0 on success, 130 when interrupted (checkpoint written); throws on errors. A SIGINT or
+// SIGTERM while the outputs are being written does not stop them: they are completed and
+// committed first (a --resume afterwards finds the run complete and returns 0).
 int run_trench(const TrenchOptions& o);
 
 // What `run` does once the case is read and the options applied; shared by `run` and
@@ -38,6 +44,9 @@ struct TrenchJob {
   bool resume = false;
   bool pictures = true;
   long long stop_after_steps = 0;      // as TrenchOptions
+  bool allow_large = false;
+  std::size_t parallel_min = 0;
+  int raise_at_output = 0;
   // Called when the run is complete and measured, before its folder is written and committed,
   // with the finished run, its results and the summary (as summary.json will hold it).
   std::function<void(const coupling::TrenchRun&, const coupling::TrenchResults&, const nlohmann::json&)> on_finish;

@@ -5,6 +5,8 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -29,6 +31,57 @@ Pose eig(const btTransform& t) {
   return p;
 }
 [[noreturn]] void bad(const std::string& m) { throw std::invalid_argument("rigid world: " + m); }
+
+// Checkpoint bytes: raw doubles, in a fixed order (see serialize_state()).
+struct Out {
+  std::string b;
+  void d(double v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+  void u(std::uint64_t v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); }
+  void v(const btVector3& x) {
+    for (int k = 0; k < 3; ++k) d(x[k]);
+  }
+  void v(const Vec3& x) {
+    for (int k = 0; k < 3; ++k) d(x[k]);
+  }
+  void t(const btTransform& x) {
+    const btMatrix3x3& m = x.getBasis();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) d(m[r][c]);
+    v(x.getOrigin());
+  }
+};
+struct In {
+  const std::string& b;
+  std::size_t pos = 0;
+  template <class T>
+  T get() {
+    if (pos + sizeof(T) > b.size()) throw std::runtime_error("rigid world state: truncated");
+    T x;
+    std::memcpy(&x, b.data() + pos, sizeof x);
+    pos += sizeof x;
+    return x;
+  }
+  double d() {
+    const double x = get<double>();
+    if (!std::isfinite(x)) throw std::runtime_error("rigid world state: a non-finite value");
+    return x;
+  }
+  btVector3 bv() {
+    const double x = d(), y = d(), z = d();
+    return btVector3(x, y, z);
+  }
+  Vec3 ev() {
+    const double x = d(), y = d(), z = d();
+    return Vec3(x, y, z);
+  }
+  btTransform t() {
+    double m[9];
+    for (double& x : m) x = d();
+    const btVector3 o = bv();
+    return btTransform(btMatrix3x3(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]), o);
+  }
+};
+constexpr std::uint64_t kWorldStateMagic = 0x31444c524f574752ULL;   // "RGWORLD1"
 }  // namespace
 
 ShovelBody ShovelBody::from(const tool::MassProperties& mp) {
@@ -178,6 +231,56 @@ void RigidWorld::step(double dt) {
   m.tractor_start = end;
   sensor_f_ = fsum / p_.substeps;
   sensor_t_ = tsum / p_.substeps;
+}
+
+std::string RigidWorld::serialize_state() const {
+  const Impl& m = *impl_;
+  Out o;
+  o.u(kWorldStateMagic);
+  o.d(time_);
+  o.v(load_f_);
+  o.v(load_t_);
+  o.v(sensor_f_);
+  o.v(sensor_t_);
+  for (const btRigidBody* b : {m.tractor.get(), m.shovel.get()}) {
+    o.t(b->getWorldTransform());
+    o.t(b->getInterpolationWorldTransform());
+    o.v(b->getLinearVelocity());
+    o.v(b->getAngularVelocity());
+    o.v(b->getInterpolationLinearVelocity());
+    o.v(b->getInterpolationAngularVelocity());
+  }
+  o.t(m.tractor_start);
+  o.v(m.tractor_mean_velocity);
+  o.u(static_cast<std::uint64_t>(m.solver.getRandSeed()));
+  return o.b;
+}
+
+void RigidWorld::restore_state(const std::string& s) {
+  Impl& m = *impl_;
+  In in{s};
+  if (in.get<std::uint64_t>() != kWorldStateMagic) throw std::runtime_error("rigid world state: not a rigid world state");
+  time_ = in.d();
+  load_f_ = in.ev();
+  load_t_ = in.ev();
+  sensor_f_ = in.ev();
+  sensor_t_ = in.ev();
+  for (btRigidBody* b : {m.tractor.get(), m.shovel.get()}) {
+    const btTransform w = in.t(), wi = in.t();
+    const btVector3 lv = in.bv(), av = in.bv(), ilv = in.bv(), iav = in.bv();
+    // setCenterOfMassTransform() would overwrite the interpolation state: set each part itself
+    b->setWorldTransform(w);
+    b->setInterpolationWorldTransform(wi);
+    b->setLinearVelocity(lv);
+    b->setAngularVelocity(av);
+    b->setInterpolationLinearVelocity(ilv);
+    b->setInterpolationAngularVelocity(iav);
+    b->updateInertiaTensor();   // the world inverse inertia from the transform, as after a step
+  }
+  m.tractor_start = in.t();
+  m.tractor_mean_velocity = in.bv();
+  m.solver.setRandSeed(static_cast<unsigned long>(in.get<std::uint64_t>()));
+  if (in.pos != s.size()) throw std::runtime_error("rigid world state: trailing bytes");
 }
 
 Pose RigidWorld::tool_pose() const { return eig(impl_->shovel->getWorldTransform()) * tool_body_.inverse(); }

@@ -26,6 +26,7 @@
 // the start pose and the mean velocity the shovel follows the analytic motion to round-off.
 #include <Eigen/Geometry>
 #include <memory>
+#include <string>
 
 #include "coupling/speed_profile.hpp"
 #include "dem/types.hpp"
@@ -82,6 +83,19 @@ class RigidWorld {
   Vec3 sensor_moment() const;            ///< joint moment on the shovel about the mount point, N m
   const ShovelBody& shovel() const { return p_.shovel; }
   const RigidWorldParams& params() const { return p_; }
+
+  /// Everything a step depends on that is not fixed at construction, for checkpoints: the clock,
+  /// both bodies' transforms, interpolation transforms and (interpolation) velocities, the held
+  /// tool load, the last sensor reading and the solver's random seed. Bullet keeps nothing else
+  /// between steps for this world: the joint is not warm-started (convertJoints() zeroes its
+  /// applied impulses and the feedback every step), the joint's frames and limits are recomputed
+  /// from the transforms, forces are cleared after each step, the bodies never collide (no
+  /// manifolds), and the world inverse inertia is a function of the transform
+  /// (updateInertiaTensor). restore_state() on a world constructed with the SAME params as the
+  /// saved one (tool_pose and start_time of the run's start, not of the interruption) continues
+  /// bit for bit as the saved world would.
+  std::string serialize_state() const;
+  void restore_state(const std::string& s);   // throws std::runtime_error on a bad state
 
  private:
   struct Impl;

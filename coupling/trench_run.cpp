@@ -37,7 +37,13 @@ struct Reader {
   }
 };
 
-constexpr std::uint32_t kStateMagic = 0x54524e31;   // "TRN1"
+constexpr std::uint32_t kStateMagicV1 = 0x54524e31;   // "TRN1": no rigid-world or tool state (inexact resume)
+constexpr std::uint32_t kStateMagic = 0x54524e32;     // "TRN2"
+
+void put_block(std::string& b, const std::string& s) {
+  put(b, static_cast<std::uint64_t>(s.size()));
+  b += s;
+}
 
 }  // namespace
 
@@ -54,7 +60,7 @@ double profile_mean(const Profile& p) {
 
 TrenchRun::TrenchRun(dem::Simulation& sim, tool::TriangleMesh mesh, int tool_material, const TrenchBin& bin,
                      const TrenchRunParams& p)
-    : sim_(sim), mesh_(std::move(mesh)), bin_(bin), p_(p) {
+    : sim_(sim), mesh_(std::move(mesh)), bin_(bin), p_in_(p), p_(p) {
   auto bad = [](const std::string& m) { throw std::invalid_argument("trench run: " + m); };
   mesh_report_ = tool::validate_mesh(mesh_, "tool mesh", p_.tool_density);
   if (!mesh_report_.solid || !(mesh_report_.solid->mass > 0))
@@ -74,10 +80,6 @@ TrenchRun::TrenchRun(dem::Simulation& sim, tool::TriangleMesh mesh, int tool_mat
 
   for (double r : sim_.particles.radius) dmax_ = std::max(dmax_, 2 * r);
   if (dmax_ <= 0) bad("the soil bin has no particles");
-  if (p_.station_half_window <= 0) p_.station_half_window = 0.75 * dmax_;
-  if (p_.profile_bin_width <= 0) p_.profile_bin_width = dmax_;
-  if (p_.ridge_search <= 0) p_.ridge_search = 0.5 * bin_.width;
-  if (p_.wall_margin <= 0) p_.wall_margin = dmax_;
 
   t_start_ = sim_.time;
   profile_ = SpeedProfile(SpeedProfileParams{p_.field_speed, p_.accel_distance, p_.hold_distance, p_.decel_distance, t_start_});
@@ -87,13 +89,7 @@ TrenchRun::TrenchRun(dem::Simulation& sim, tool::TriangleMesh mesh, int tool_mat
   // mount (load sensor) on the top of the tool, above its centre of mass
   body_ = ShovelBody::from(*mesh_report_.solid);
   mount_tool_ = Vec3(body_.com_tool.x(), 0, bb.max().z());
-
-  // stations in the data zone where the whole tool has passed at the end
-  const double rear = bb.min().x();   // tool frame, <= 0
-  double s0 = std::max(zone_x0(), p_.station_half_window);
-  double s1 = std::min({zone_x1(), x_end + rear - p_.station_half_window, bin_.length - p_.station_half_window});
-  if (!(s1 > s0)) bad("no room for stations: the data zone must lie where the whole tool has passed at the end");
-  stations_x_ = random_stations(s0, s1, p_.stations, p_.station_seed);
+  derive_params();
 
   for (double m : sim_.particles.mass) mass_start_ += m;
   n_start_ = sim_.particles.size();
@@ -106,6 +102,23 @@ TrenchRun::TrenchRun(dem::Simulation& sim, tool::TriangleMesh mesh, int tool_mat
 }
 
 TrenchRun::~TrenchRun() = default;
+
+void TrenchRun::derive_params() {
+  p_ = p_in_;
+  if (p_.station_half_window <= 0) p_.station_half_window = 0.75 * dmax_;
+  if (p_.profile_bin_width <= 0) p_.profile_bin_width = dmax_;
+  if (p_.ridge_search <= 0) p_.ridge_search = 0.5 * bin_.width;
+  if (p_.wall_margin <= 0) p_.wall_margin = dmax_;
+  // stations in the data zone where the whole tool has passed at the end
+  const double x_end = p_.start_x + p_.accel_distance + p_.hold_distance + p_.decel_distance;
+  const double rear = mesh_report_.bounds.min().x();   // tool frame, <= 0
+  double s0 = std::max(zone_x0(), p_.station_half_window);
+  double s1 = std::min({zone_x1(), x_end + rear - p_.station_half_window, bin_.length - p_.station_half_window});
+  if (!(s1 > s0))
+    throw std::invalid_argument(
+        "trench run: no room for stations: the data zone must lie where the whole tool has passed at the end");
+  stations_x_ = random_stations(s0, s1, p_.stations, p_.station_seed);
+}
 
 ProfileOptions TrenchRun::profile_options() const {
   ProfileOptions o;
@@ -124,7 +137,7 @@ MeasureOptions TrenchRun::measure_options(double z0) const {
   return o;
 }
 
-void TrenchRun::make_world(const Pose& tool_pose, double t) {
+void TrenchRun::make_world(const Pose& tool_pose, double t, const std::string* world_state) {
   RigidWorldParams w;
   w.shovel = body_;
   w.tool_pose = tool_pose;
@@ -136,6 +149,7 @@ void TrenchRun::make_world(const Pose& tool_pose, double t) {
   w.joint_erp = p_.joint_erp;
   coupler_.reset();
   world_ = std::make_unique<RigidWorld>(w);
+  if (world_state) world_->restore_state(*world_state);
   coupler_ = std::make_unique<Coupler>(sim_, *tool_, *world_);
 }
 
@@ -160,10 +174,12 @@ void TrenchRun::remove_escaped() {
   P.remove_if(flag);
   escaped_ += n;
   sim_.invalidate_lists();
+  lists_dirty_ = true;
 }
 
 void TrenchRun::step() {
   coupler_->step();
+  lists_dirty_ = false;   // the step rebuilt the lists if particles had been removed
   ++steps_;
   const tool::ToolLoad& L = tool_->load();
   const Vec3 sensor = world_->sensor_force();
@@ -301,13 +317,12 @@ TrenchResults TrenchRun::finish() {
 }
 
 std::string TrenchRun::serialize_state() const {
+  if (lists_dirty_) throw std::logic_error("trench run: serialize_state() while the lists are stale (see can_checkpoint())");
   std::string b;
   put(b, kStateMagic);
   put(b, t_start_);
   put(b, sim_.time);
-  const Pose P = world_->tool_pose();
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) put(b, P.matrix()(i, j));
+  put(b, dmax_);
   put(b, static_cast<std::uint64_t>(trace_.size()));
   for (const auto& s : trace_) {
     put(b, s.t);
@@ -343,16 +358,24 @@ std::string TrenchRun::serialize_state() const {
       put(b, pr.z[i]);
     }
   }
+  put_block(b, world_->serialize_state());
+  put_block(b, tool_->serialize_state());
   return b;
 }
 
 void TrenchRun::restore_state(const std::string& s) {
   Reader r{s};
-  if (r.get<std::uint32_t>() != kStateMagic) throw std::runtime_error("trench run state: not a trench run state");
+  const auto magic = r.get<std::uint32_t>();
+  if (magic == kStateMagicV1)
+    throw std::runtime_error("trench run state: written by an older version that did not save the rigid world and the "
+                             "tool's contact history (its resume was not exact); run the case again without --resume");
+  if (magic != kStateMagic) throw std::runtime_error("trench run state: not a trench run state");
   const double t0 = r.get<double>();
   const double t = r.get<double>();
-  if (std::abs(t - sim_.time) > 1e-9) throw std::runtime_error("trench run state: its time differs from the DEM state's");
+  if (t != sim_.time) throw std::runtime_error("trench run state: its time differs from the DEM state's");
   if (!(t0 <= t)) throw std::runtime_error("trench run state: start time after the saved time");
+  const double dmax = r.get<double>();
+  if (!(dmax > 0 && std::isfinite(dmax))) throw std::runtime_error("trench run state: bad particle diameter");
   // the run started at t0 (the caller constructed this object on the restored, mid-run state)
   t_start_ = t0;
   {
@@ -360,9 +383,9 @@ void TrenchRun::restore_state(const std::string& s) {
     sp.start_time = t0;
     profile_ = SpeedProfile(sp);
   }
-  Pose P = Pose::Identity();
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) P.matrix()(i, j) = r.get<double>();
+  // the measurement defaults and stations of the run's start (the largest particle may have left)
+  dmax_ = dmax;
+  derive_params();
   const auto nt = r.get<std::uint64_t>();
   if (nt > s.size()) throw std::runtime_error("trench run state: corrupt trace length");
   trace_.resize(nt);
@@ -407,8 +430,21 @@ void TrenchRun::restore_state(const std::string& s) {
       pr.z[i] = r.get<double>();
     }
   }
+  auto block = [&]() {
+    const auto n = r.get<std::uint64_t>();
+    if (n > s.size() - r.pos) throw std::runtime_error("trench run state: truncated");
+    std::string b = s.substr(r.pos, n);
+    r.pos += n;
+    return b;
+  };
+  const std::string world_state = block(), tool_state = block();
   if (r.pos != s.size()) throw std::runtime_error("trench run state: trailing bytes");
-  make_world(P, t);
+  // the world as the run's start built it (same joint frames, mount and clock origin), then its
+  // saved state; the tool's carried state once the coupler has attached it
+  make_world(pose0_, t0, &world_state);
+  if (world_->time() != t) throw std::runtime_error("trench run state: the rigid world's clock differs from the DEM's");
+  tool_->restore_state(tool_state);
+  lists_dirty_ = false;
 }
 
 }  // namespace coupling

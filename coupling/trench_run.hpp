@@ -138,14 +138,20 @@ class TrenchRun {
   /// Data-zone statistics so far (valid while running; finish() fills the rest).
   TrenchResults partial() const;
 
-  // Run-loop state for checkpoints (tool pose, tractor clock, trace, accumulators, profiles
-  // before the run). The DEM state itself is the caller's (dem/checkpoint.hpp). restore_state()
-  // expects `sim` already restored to the state saved with it; it rebuilds the rigid world at the
-  // saved pose and time (the joint's sub-micrometre deflection restarts from zero, and the tool's
-  // contact history is rebuilt on the next step: the resumed run is close to, not bit for bit
-  // the same as, an uninterrupted one).
+  // Run-loop state for checkpoints: the tractor clock, the trace, the accumulators, the profiles
+  // before the run, the largest particle diameter the measurement defaults derive from, the rigid
+  // world's state (RigidWorld::serialize_state()) and the tool's contact state
+  // (ToolContact::serialize_state()). The DEM state itself is the caller's (dem/checkpoint.hpp).
+  // restore_state() expects `sim` already restored to the state saved with it; it rebuilds the
+  // rigid world exactly as the run's start built it (start pose and start time) and then restores
+  // its state, so a resumed run continues bit for bit as the uninterrupted one.
+  // Save only when can_checkpoint(): right after particles have escaped the simulation's lists
+  // are stale until the next step (they are rebuilt then), and that state is not saved.
   std::string serialize_state() const;
   void restore_state(const std::string& s);
+  bool can_checkpoint() const { return !lists_dirty_; }
+  // tests: fewest near particles for the tool's threaded evaluation
+  void set_tool_parallel_min_entries(std::size_t n) { tool_->set_parallel_min_entries(n); }
 
   // --- plain views for pictures and output ---
   const tool::TriangleMesh& mesh() const { return mesh_; }
@@ -167,7 +173,8 @@ class TrenchRun {
   dem::Vec3 sensor_force() const { return world_->sensor_force(); }
 
  private:
-  void make_world(const Pose& tool_pose, double t);
+  void make_world(const Pose& tool_pose, double t, const std::string* world_state = nullptr);
+  void derive_params();   // p_ from p_in_ and dmax_ (measurement defaults, stations)
   void remove_escaped();
   bool in_zone(double t) const;
 
@@ -175,8 +182,9 @@ class TrenchRun {
   tool::TriangleMesh mesh_;
   tool::MeshReport mesh_report_;
   TrenchBin bin_;
-  TrenchRunParams p_;
+  TrenchRunParams p_in_, p_;   // as given / with the defaults filled in
   double dmax_ = 0;
+  bool lists_dirty_ = false;   // particles removed in the last step (lists rebuilt next step)
   double t_start_ = 0;
   SpeedProfile profile_;
   Pose pose0_;

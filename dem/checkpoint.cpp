@@ -1,6 +1,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/hash.hpp"
 
+#include <cerrno>
 #include <cmath>
 
 #include <cstdint>
@@ -88,6 +89,9 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
   w.vec(s.wall_point); w.vec(s.wall_base); w.vec(s.wall_shift);
   w.vec(s.contacts);
   w.str(extra);
+  // version 3 section: list margins in use
+  w.pod(sim.skin());
+  w.pod(sim.adhesion_margin());
   std::string head(kMagic, 8);
   Writer h;
   h.pod<std::uint32_t>(kCheckpointVersion);
@@ -95,15 +99,27 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
   const std::uint64_t sum = checksum(w.buf);
   const std::string tmp = path + ".tmp";
   {
+    // the previous state file under `path` stays until the new one is complete; every failure
+    // (a full disk shows at the close) is reported with the system's reason
+    errno = 0;
     std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw CheckpointError(path + ": cannot write state file");
+    if (!f) throw CheckpointError(path + ": cannot write state file: " + std::strerror(errno ? errno : EIO));
     f.write(head.data(), head.size());
     f.write(h.buf.data(), h.buf.size());
     f.write(w.buf.data(), w.buf.size());
     f.write(reinterpret_cast<const char*>(&sum), sizeof sum);
-    if (!f) throw CheckpointError(path + ": write failed");
+    f.close();
+    if (!f) {
+      const int e = errno ? errno : EIO;
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw CheckpointError(path + ": write failed: " + std::strerror(e) +
+                            (e == ENOSPC ? " (the disk is full; an earlier state file there is untouched)" : ""));
+    }
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw CheckpointError(path + ": cannot rename " + tmp + " into place: " + ec.message());
 }
 
 std::string read_checkpoint(const std::string& path, const std::string& kind, Simulation& sim) {
@@ -119,8 +135,8 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   std::uint64_t len;
   std::memcpy(&ver, all.data() + 8, 4);
   std::memcpy(&len, all.data() + 12, 8);
-  if (ver != kCheckpointVersion && ver != 1)
-    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads versions 1 and " +
+  if (ver < 1 || ver > kCheckpointVersion)
+    throw CheckpointError(path + ": state file format version " + std::to_string(ver) + ", this build reads versions 1 to " +
                           std::to_string(kCheckpointVersion));
   if (all.size() != 20 + len + 8) throw CheckpointError(path + ": truncated or padded state file");
   const std::string_view payload = std::string_view(all).substr(20, len);
@@ -171,6 +187,12 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
     if (!(std::isfinite(c.jkr_s) && c.jkr_s >= 0) || !c.shear.allFinite() || !c.roll.allFinite())
       throw CheckpointError(path + ": contact history with a non-finite or negative value");
   std::string extra = r.str();
+  if (ver >= 3) {
+    s.skin = r.pod<double>();
+    s.adhesion_margin = r.pod<double>();
+    if (!(std::isfinite(s.skin) && s.skin > 0) || !(std::isfinite(s.adhesion_margin) && s.adhesion_margin >= 0))
+      throw CheckpointError(path + ": bad skin or adhesion margin in state file");
+  }
   if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
   for (int m : p.material)
     if (m < 0 || m >= static_cast<int>(nm)) throw CheckpointError(path + ": particle with unknown material");

@@ -12,7 +12,10 @@
 
 namespace dem {
 
-constexpr unsigned kCheckpointVersion = 2;   // 2: contacts carry the JKR warm start (jkr_s)
+// 2: contacts carry the JKR warm start (jkr_s). 3: adds a section after the extra section with
+// the skin and adhesion margin in use (restored instead of re-derived: see Simulation::State).
+// Versions 1 and 2 are still read (their skin and margin are derived from the particles).
+constexpr unsigned kCheckpointVersion = 3;
 
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;

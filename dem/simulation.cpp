@@ -572,6 +572,8 @@ void Simulation::restore(State s) {
     walls[k].base = s.wall_base[k];
   }
   prepare();
+  if (s.skin > 0) skin_ = s.skin;
+  if (s.adhesion_margin >= 0) margin_ = s.adhesion_margin;
   // rebuild the list exactly as it was built: from the positions of the last build
   std::vector<Vec3> now = std::move(particles.x);
   particles.x = s.x_build;

@@ -116,6 +116,10 @@ class Simulation {
     std::vector<Vec3> x_build;         // positions at the last neighbour build
     std::vector<Vec3> wall_point, wall_base, wall_shift;
     std::vector<SavedContact> contacts;
+    // Skin and adhesion margin to keep instead of deriving them from the particles present
+    // (prepare() does, from the largest radius): a resumed run whose largest particle has left
+    // keeps the lists of the uninterrupted one. 0 / < 0: derive (capture() leaves them so).
+    double skin = 0, adhesion_margin = -1;
   };
   State capture() const;
   void restore(State s);   // materials, walls and params must already be set

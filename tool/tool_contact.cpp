@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -13,8 +14,6 @@
 namespace tool {
 
 namespace {
-// Below this many near particles the evaluation runs on one thread (fork/join cost).
-constexpr std::size_t kParallelMinEntries = 1500;
 
 void add_layer(std::vector<LayerLoad>& v, int layer, const Vec3& f, const Vec3& m) {
   for (auto& l : v)
@@ -31,6 +30,54 @@ void add_layer(std::vector<LayerLoad>& v, int layer, const Vec3& f, const Vec3& 
   l.contacts = 1;
   v.push_back(l);
 }
+
+struct Out {
+  std::string b;
+  template <class T>
+  void pod(const T& v) {
+    b.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void vec(const Vec3& v) {
+    for (int k = 0; k < 3; ++k) pod(v[k]);
+  }
+  void load(const ToolLoad& L) {
+    for (const Vec3* v : {&L.force, &L.moment, &L.normal_elastic, &L.normal_damping, &L.tangential}) vec(*v);
+    for (std::size_t n : {L.contacts, L.particles_touching, L.particles_near, L.tunnelled}) pod<std::uint64_t>(n);
+  }
+};
+struct In {
+  const std::string& b;
+  std::size_t pos = 0;
+  template <class T>
+  T pod() {
+    if (pos + sizeof(T) > b.size()) throw std::runtime_error("tool contact state: truncated");
+    T v;
+    std::memcpy(&v, b.data() + pos, sizeof v);
+    pos += sizeof v;
+    return v;
+  }
+  Vec3 vec() {
+    Vec3 v;
+    for (int k = 0; k < 3; ++k) {
+      v[k] = pod<double>();
+      if (!std::isfinite(v[k])) throw std::runtime_error("tool contact state: a non-finite value");
+    }
+    return v;
+  }
+  std::size_t count(std::size_t per_item) {
+    const auto n = pod<std::uint64_t>();
+    if (per_item == 0 || n > (b.size() - pos) / per_item) throw std::runtime_error("tool contact state: corrupt length");
+    return static_cast<std::size_t>(n);
+  }
+  ToolLoad load() {
+    ToolLoad L;
+    for (Vec3* v : {&L.force, &L.moment, &L.normal_elastic, &L.normal_damping, &L.tangential}) *v = vec();
+    for (std::size_t* n : {&L.contacts, &L.particles_touching, &L.particles_near, &L.tunnelled})
+      *n = static_cast<std::size_t>(pod<std::uint64_t>());
+    return L;
+  }
+};
+constexpr std::uint64_t kToolStateMagic = 0x3154434154434f54ULL;   // "TOTCATC1"
 }  // namespace
 
 ToolContact::ToolContact(TriangleMesh mesh, int material) : finder_(std::move(mesh)), material_(material) {
@@ -279,7 +326,7 @@ void ToolContact::compute(dem::Simulation& sim) {
   if (need) build_candidates(sim);
 
   const std::size_t ne = entries_.size();
-  const int nt = (sim.params.threads > 1 && ne >= kParallelMinEntries) ? sim.params.threads : 1;
+  const int nt = (sim.params.threads > 1 && ne >= parallel_min_entries_) ? sim.params.threads : 1;
   if (static_cast<int>(parts_.size()) < nt) parts_.resize(nt);
   if (nt == 1) {
     evaluate_chunk(sim, 0, ne, parts_[0]);
@@ -335,6 +382,108 @@ std::vector<ToolContactState> ToolContact::contact_states() const {
     for (std::uint32_t h = e.hist_begin; h < e.hist_end; ++h)
       s.push_back({e.id, hist_[h].key, hist_[h].shear, hist_[h].roll, hist_[h].flags});
   return s;
+}
+
+std::string ToolContact::serialize_state() const {
+  Out o;
+  o.pod(kToolStateMagic);
+  o.pod<std::uint8_t>(built_ ? 1 : 0);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) o.pod(pose_build_.matrix()(r, c));
+  o.pod(reach_build_);
+  o.pod(rmax_build_);
+  o.pod<std::uint64_t>(entries_.size());
+  for (const Entry& e : entries_) {
+    o.pod<std::int64_t>(e.i);
+    o.pod<std::int64_t>(e.id);
+    for (std::uint32_t v : {e.cand_begin, e.cand_end, e.hist_begin, e.hist_end}) o.pod(v);
+  }
+  o.pod<std::uint64_t>(cand_.size());
+  for (int c : cand_) o.pod<std::int32_t>(c);
+  o.pod<std::uint64_t>(hist_.size());
+  for (const Hist& h : hist_) {
+    o.pod<std::uint8_t>(static_cast<std::uint8_t>(h.key.type));
+    o.pod<std::int32_t>(h.key.a);
+    o.pod<std::int32_t>(h.key.b);
+    o.vec(h.shear);
+    o.vec(h.roll);
+    o.vec(h.point);
+    o.pod(h.flags);
+  }
+  o.load(load_);
+  o.pod<std::uint64_t>(layers_.size());
+  for (const LayerLoad& l : layers_) {
+    o.pod<std::int32_t>(l.layer);
+    o.vec(l.force);
+    o.vec(l.moment);
+    o.pod<std::uint64_t>(l.contacts);
+  }
+  o.pod(builds_);
+  o.pod(motion_builds_);
+  return o.b;
+}
+
+void ToolContact::restore_state(const std::string& s) {
+  In in{s};
+  if (in.pod<std::uint64_t>() != kToolStateMagic) throw std::runtime_error("tool contact state: not a tool contact state");
+  const bool built = in.pod<std::uint8_t>() != 0;
+  Pose pb = Pose::Identity();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) pb.matrix()(r, c) = in.pod<double>();
+  if (!pb.matrix().allFinite()) throw std::runtime_error("tool contact state: a non-finite build pose");
+  const double reach = in.pod<double>(), rmax = in.pod<double>();
+  std::vector<Entry> entries(in.count(32));
+  for (Entry& e : entries) {
+    e.i = static_cast<dem::Index>(in.pod<std::int64_t>());
+    e.id = static_cast<dem::Id>(in.pod<std::int64_t>());
+    e.cand_begin = in.pod<std::uint32_t>();
+    e.cand_end = in.pod<std::uint32_t>();
+    e.hist_begin = in.pod<std::uint32_t>();
+    e.hist_end = in.pod<std::uint32_t>();
+  }
+  std::vector<int> cand(in.count(4));
+  const int ntri = static_cast<int>(finder_.mesh().size());
+  for (int& c : cand) {
+    c = in.pod<std::int32_t>();
+    if (c < 0 || c >= ntri) throw std::runtime_error("tool contact state: a candidate triangle not in the mesh");
+  }
+  std::vector<Hist> hist(in.count(9 + 72 + 1));
+  for (Hist& h : hist) {
+    const auto t = in.pod<std::uint8_t>();
+    if (t > static_cast<std::uint8_t>(FeatureType::Vertex)) throw std::runtime_error("tool contact state: bad feature type");
+    h.key.type = static_cast<FeatureType>(t);
+    h.key.a = in.pod<std::int32_t>();
+    h.key.b = in.pod<std::int32_t>();
+    h.shear = in.vec();
+    h.roll = in.vec();
+    h.point = in.vec();
+    h.flags = in.pod<unsigned char>();
+  }
+  for (const Entry& e : entries)
+    if (e.cand_begin > e.cand_end || e.cand_end > cand.size() || e.hist_begin > e.hist_end || e.hist_end > hist.size() ||
+        e.i < 0)
+      throw std::runtime_error("tool contact state: an entry's ranges are out of bounds");
+  const ToolLoad load = in.load();
+  std::vector<LayerLoad> layers(in.count(4 + 48 + 8));
+  for (LayerLoad& l : layers) {
+    l.layer = in.pod<std::int32_t>();
+    l.force = in.vec();
+    l.moment = in.vec();
+    l.contacts = static_cast<std::size_t>(in.pod<std::uint64_t>());
+  }
+  const auto builds = in.pod<long long>(), motion_builds = in.pod<long long>();
+  if (in.pos != s.size()) throw std::runtime_error("tool contact state: trailing bytes");
+  built_ = built;
+  pose_build_ = pb;
+  reach_build_ = reach;
+  rmax_build_ = rmax;
+  entries_ = std::move(entries);
+  cand_ = std::move(cand);
+  hist_ = std::move(hist);
+  load_ = load;
+  layers_ = std::move(layers);
+  builds_ = builds;
+  motion_builds_ = motion_builds;
 }
 
 }  // namespace tool

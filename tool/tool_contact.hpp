@@ -54,6 +54,7 @@
 // are split into contiguous chunks, one per thread; every particle is written by one thread
 // only and the tool sums are reduced in chunk order: deterministic for a fixed thread count.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "dem/simulation.hpp"
@@ -144,6 +145,18 @@ class ToolContact {
   const MeshContactFinder& finder() const { return finder_; }
   int material() const { return material_; }
 
+  /// Fewest near particles for a threaded evaluation (default 1500; tests lower it so that small
+  /// systems take the threaded path).
+  void set_parallel_min_entries(std::size_t n) { parallel_min_entries_ = n; }
+
+  /// Checkpoints: everything compute() carries from one step to the next (the candidate lists
+  /// with the pose, reach and largest radius of their build, the contact history with its
+  /// hand-over points, the last load and the build counters). Pose, velocity and reference point
+  /// are the caller's (set before each step). restore_state() on an attached ToolContact of the
+  /// same mesh, with the simulation restored to the state saved with it, continues bit for bit.
+  std::string serialize_state() const;
+  void restore_state(const std::string& s);   // throws std::runtime_error on a bad state
+
  private:
   struct Entry {
     dem::Index i;              // particle index at the build (remapped on re-sort)
@@ -186,6 +199,7 @@ class ToolContact {
   std::vector<LayerLoad> layers_;
   long long builds_ = 0, motion_builds_ = 0;
   double build_seconds_ = 0;
+  std::size_t parallel_min_entries_ = 1500;
 };
 
 }  // namespace tool

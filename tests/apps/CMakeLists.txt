@@ -28,6 +28,15 @@ if(TARGET trench_apps_trench AND TARGET trench_viz)
   trench_add_test(trench_e2e_tests SOURCES test_trench_e2e.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench trench_viz)
   trench_add_test(trench_validation_tests SOURCES test_trench_e2e.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench trench_viz LABELS validation)
   target_compile_definitions(trench_validation_tests PRIVATE TRENCH_VALIDATION=1)
+  # a resumed trench run is byte-identical to an uninterrupted one (issue #23), and the run's
+  # size estimate and file-system refusals
+  # (OMP_WAIT_POLICY=PASSIVE: the 2-thread runs force the threaded paths on a bin of 4,000
+  # particles; spinning threads on a busy 2-core machine made them 3x slower)
+  trench_add_test(trench_resume_tests SOURCES test_trench_resume.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench
+                  ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+  target_compile_definitions(trench_resume_tests PRIVATE TRENCH_CLI="$<TARGET_FILE:trench-simulation>")
+  add_dependencies(trench_resume_tests trench-simulation)
+  trench_add_test(run_safety_tests SOURCES test_run_safety.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp LIBS trench_apps_trench)
   # the diagnosis pictures (issue #7, apps/diagnose_pictures.cpp) on a synthetic diagnosis
   trench_add_test(diagnose_pictures_tests SOURCES test_diagnose_pictures.cpp LIBS trench_apps_trench trench_viz LABELS viz)
   # `validate` (issue #6): the plan, the derived case texts, the comparison and its checks, and the

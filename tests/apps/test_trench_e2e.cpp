@@ -250,10 +250,11 @@ void resume_checks(Runs& R) {
   CHECK(r["resumed"].get<bool>());
   CHECK(r["steps"].get<long long>() == R.a["steps"].get<long long>());
   CHECK(std::abs(r["simulated_seconds"].get<double>() - R.a["simulated_seconds"].get<double>()) < 2 * dt);
-  // the rigid world restarts at the saved pose (see coupling/trench_run.hpp): close, not identical
+  // the resume is exact (coupling/trench_run.hpp; tests/apps/test_trench_resume.cpp checks every byte)
   const double Fr = r["draft_force_N"], Fa = R.a["draft_force_N"];
   std::printf("trench e2e: resumed draft %.3f N, uninterrupted %.3f N\n", Fr, Fa);
-  CHECK(Fr == Approx(Fa).epsilon(0.1));
+  CHECK(Fr == Fa);
+  CHECK(slurp(d_res / "force.csv") == slurp(R.d_shallow / "force.csv"));
 }
 
 // The trench stays open behind the default shovel (the ridger) and ridges form on both sides:
