@@ -54,7 +54,11 @@ bool replaceable_output(const fs::path& dir) {
   if (ec || !fs::exists(st)) return true;
   if (!fs::is_directory(st)) return false;
   if (fs::is_empty(dir, ec) && !ec) return true;
-  return fs::exists(dir / kRunMarker, ec) || fs::exists(dir / "summary.json", ec);
+  if (fs::exists(dir / kRunMarker, ec)) return true;
+  // folders written before the marker: the result file of one of the commands
+  for (const char* f : {"summary.json", "diagnosis.json", "validation.json", "calibration.json"})
+    if (fs::exists(dir / f, ec)) return true;
+  return false;
 }
 
 void check_output_target(const fs::path& dir, const std::string& what) {
@@ -63,7 +67,7 @@ void check_output_target(const fs::path& dir, const std::string& what) {
   const bool is_dir = fs::is_directory(fs::symlink_status(dir, ec));
   throw std::runtime_error(what + " " + dir.string() + ": " +
                            (is_dir ? "a folder that is not a run of trench-simulation (no " + std::string(kRunMarker) +
-                                         " or summary.json in it) already exists there"
+                                         " or a summary.json, diagnosis.json, validation.json or calibration.json in it) already exists there"
                                    : std::string("a file that is not a folder already exists there")) +
                            "; it is left alone: choose another output folder, or move it away yourself");
 }

@@ -5,7 +5,7 @@
 // File-system safety (issue #23):
 // - a folder this program writes is marked by a file `.trench-simulation-run`; an existing
 //   output folder is replaced only when it is a run of this program (the marker, or for runs of
-//   older versions a summary.json) or empty; anything else is refused with a clear error and left
+//   older versions a summary.json, diagnosis.json, validation.json or calibration.json) or empty; anything else is refused with a clear error and left
 //   alone;
 // - the output folder's parent is checked for writing (a probe file) before any work starts;
 // - every file is written to a temporary name, flushed and closed with its errors checked (a full
