@@ -12,12 +12,20 @@
 namespace trench {
 
 namespace {
-// Measured (README "Runs that cannot finish"): peak RSS of `trench-simulation soil-bin` on two
-// bins, the slope per particle and the intercept.
-constexpr double kBytesPerParticle = 1500;
-constexpr double kBaseBytes = 250e6;
+// Peak RSS of two real `trench-simulation run --no-pictures` runs, cases/trench_default.toml
+// with coarse_grain_diameter 0.035 and 0.025 m (bin build and trench run, no checkpoint, 2
+// threads): 3218 particles 49,928 KiB, 8915 particles 58,980 KiB: 1627 B per particle over a
+// base of 46 MB. A checkpoint (write or resume) holds the state a second and third time (the
+// captured copy and the file's buffer, about 3 x the 400 B per particle of the state file):
+// 1200 B per particle more, by that count, not measured. Bonds: x 1.5 on the measured part, a
+// guess (not measured).
+constexpr double kBytesPerParticle = 1650;
+constexpr double kCheckpointBytesPerParticle = 1200;
+constexpr double kBaseBytes = 46e6;
 constexpr double kBondFactor = 1.5;
-constexpr double kSecondsPerParticleStep = 1.0e-6;   // one thread
+// one thread; from the default case's 54 s (README, idle, 2 threads): about 9,000 particles over
+// about 60,000 steps (bin build and run) is 1e-7 s per particle-step at 2 threads. Rough.
+constexpr double kSecondsPerParticleStep = 2.0e-7;
 constexpr double kBuildSeconds = 0.3;                // simulated s per layer for the bin's build
 constexpr double kSolidFraction = 0.6;
 
@@ -79,7 +87,7 @@ RunEstimate estimate_soil_bin_run(const dem::SoilBinSpec& spec, double simulated
   const double volume = spec.length * spec.width * (spec.depth + overfill);
   const double vp = M_PI / 6 * (mu * mu * mu + 3 * mu * sd * sd);
   e.particles = vp > 0 ? volume * kSolidFraction / vp : 0;
-  e.bytes = kBaseBytes + kBytesPerParticle * e.particles * (spec.form_bonds ? kBondFactor : 1.0);
+  e.bytes = kBaseBytes + e.particles * (kBytesPerParticle * (spec.form_bonds ? kBondFactor : 1.0) + kCheckpointBytesPerParticle);
   e.available_bytes = available_memory_bytes();
   // the resolved time step from the materials alone (no particle is made)
   try {

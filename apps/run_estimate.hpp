@@ -7,10 +7,10 @@
 // MODEL. particles = bin volume (length x width x (depth + overfill)) x solid fraction / mean
 // particle volume, with the settled solid fraction 0.6 (the upper end of the settling laws'
 // 0.48-0.63, dem/soil_bin.hpp, so the count errs high) and the mean volume pi/6 (mu^3 + 3 mu
-// sigma^2) of the resolved diameter distribution. memory = base + bytes per particle x particles
-// (x 1.5 with bonds), both measured on real runs: peak RSS against particle count (see
-// kBytesPerParticle). time = particle-steps x seconds per particle-step (measured, one thread on
-// this project's 2-core machine) / threads, for the simulated seconds given: an order of
+// sigma^2) of the resolved diameter distribution. memory = base + particles x (bytes per particle,
+// x 1.5 with bonds, + a checkpoint's copies): the base and bytes per particle measured on two real
+// runs (peak RSS against particle count), the rest counted (run_estimate.cpp). time = particle-steps x seconds per particle-step (from the default case's
+// wall time) / threads, for the simulated seconds given: an order of
 // magnitude, not a promise.
 #include <cstdint>
 #include <string>
