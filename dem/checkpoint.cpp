@@ -1,6 +1,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/hash.hpp"
 
+#include <cerrno>
 #include <cmath>
 
 #include <cstdint>
@@ -94,6 +95,9 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
     for (int k = 0; k < 3; ++k) w.pod(B.hi[k]);
   }
   w.str(extra);
+  // version 3 section: list margins in use
+  w.pod(sim.skin());
+  w.pod(sim.adhesion_margin());
   std::string head(kMagic, 8);
   Writer h;
   h.pod<std::uint32_t>(kCheckpointVersion);
@@ -101,15 +105,27 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
   const std::uint64_t sum = checksum(w.buf);
   const std::string tmp = path + ".tmp";
   {
+    // the previous state file under `path` stays until the new one is complete; every failure
+    // (a full disk shows at the close) is reported with the system's reason
+    errno = 0;
     std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw CheckpointError(path + ": cannot write state file");
+    if (!f) throw CheckpointError(path + ": cannot write state file: " + std::strerror(errno ? errno : EIO));
     f.write(head.data(), head.size());
     f.write(h.buf.data(), h.buf.size());
     f.write(w.buf.data(), w.buf.size());
     f.write(reinterpret_cast<const char*>(&sum), sizeof sum);
-    if (!f) throw CheckpointError(path + ": write failed");
+    f.close();
+    if (!f) {
+      const int e = errno ? errno : EIO;
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw CheckpointError(path + ": write failed: " + std::strerror(e) +
+                            (e == ENOSPC ? " (the disk is full; an earlier state file there is untouched)" : ""));
+    }
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw CheckpointError(path + ": cannot rename " + tmp + " into place: " + ec.message());
 }
 
 std::string read_checkpoint(const std::string& path, const std::string& kind, Simulation& sim) {
@@ -194,6 +210,12 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
     throw CheckpointError(path + ": the state's periodic box (axes '" + box.axes_text() +
                           "') differs from the case's (axes '" + want.axes_text() + "' and their bounds)");
   std::string extra = r.str();
+  if (ver >= 3) {
+    s.skin = r.pod<double>();
+    s.adhesion_margin = r.pod<double>();
+    if (!(std::isfinite(s.skin) && s.skin > 0) || !(std::isfinite(s.adhesion_margin) && s.adhesion_margin >= 0))
+      throw CheckpointError(path + ": bad skin or adhesion margin in state file");
+  }
   if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
   for (int m : p.material)
     if (m < 0 || m >= static_cast<int>(nm)) throw CheckpointError(path + ": particle with unknown material");

@@ -12,7 +12,11 @@
 
 namespace dem {
 
-constexpr unsigned kCheckpointVersion = 3;   // 2: contacts carry the JKR warm start (jkr_s); 3: the periodic box
+// 2: contacts carry the JKR warm start (jkr_s). 3: the periodic box (before the extra section) and
+// a section after the extra section with the skin and adhesion margin in use (restored instead of
+// re-derived: see Simulation::State). Versions 1 and 2 are still read (no periodic axes; their
+// skin and margin are derived from the particles).
+constexpr unsigned kCheckpointVersion = 3;
 
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
