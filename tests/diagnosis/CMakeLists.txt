@@ -5,6 +5,7 @@ trench_add_test(test_diagnosis
     test_effects.cpp
     test_diagnose.cpp
     test_scalars.cpp
+    test_candidates.cpp
   LIBS trench_diagnosis
   LABELS diagnosis)
 
