@@ -4,16 +4,10 @@
 # calibration/.
 find_package(Boost 1.74 REQUIRED)          # Boost.Math is header-only
 
-# Candidate effects: one file each (diagnosis/effects/<name>.cpp), listed here and in the
-# checked-in table effects_registry.cpp.
-set(DIAGNOSIS_EFFECTS
-  effects/stratification.cpp
-  effects/bond_spread.cpp
-  effects/hard_pan.cpp
-  effects/patch.cpp
-  effects/rolling_resistance.cpp
-  effects/adhesion.cpp
-  effects/recorded_speed.cpp)
+# Candidate effects: one file each (diagnosis/effects/<name>.cpp), found here by the glob (CMake
+# re-globs at build time when a file is added) and listed once in the checked-in table
+# effects_registry.cpp.
+file(GLOB DIAGNOSIS_EFFECTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/effects/*.cpp)
 
 add_library(trench_diagnosis STATIC
   recording.cpp

@@ -1,10 +1,14 @@
 #pragma once
 // The registered effects (diagnosis/effects.hpp) as candidates of the diagnosis loop
-// (diagnosis/diagnose.hpp): which parameter is the fitted magnitude, its "no effect" value, the
-// screening probe and the bounds (the effect's own), and how the located mismatches place the
-// others. One entry per registered effect; an effect the table does not know is not a candidate
-// (default_candidates lists the names it skipped).
+// (diagnosis/diagnose.hpp). Each effect states its own candidate spec in its file
+// (EffectDef::candidate, a CandidateDef below): which parameter is the fitted magnitude, its
+// "no effect" value, the screening probe, and how the recording, the case and the located
+// mismatches place the other parameters; the bounds and unit are the magnitude parameter's own.
+// default_candidates builds the specs from the registry; a registered effect without a
+// CandidateDef (empty magnitude) is not a candidate (default_candidates lists it as skipped).
+// Adding a candidate effect is its file (with its CandidateDef) and one registry row.
 //
+// What the registered effects state (their files hold the code):
 //   effect              magnitude        none  probe                 placed / fixed
 //   adhesion            surface_energy   0     5 J/m^2               -
 //   hard_pan            strength_factor  1     3                     top/bottom: the deepest case layer the tool reaches
@@ -17,6 +21,7 @@
 //   recorded_speed      speed_factor     1     recorded mean speed   rejected when the recording has no speed column
 //                                              / nominal in the zone
 //   bond_spread         spread           0     0.5                   seed 1
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,6 +36,19 @@ struct CandidateOptions {
   std::vector<std::string> only;               // restrict to these effects (empty: all)
   bool bonds = true;                           // the base case forms bonds (else bond_spread, which acts
                                                // on bonds only, is rejected without a simulation)
+};
+
+// An effect's candidate spec as its file states it (EffectDef::candidate).
+struct CandidateDef {
+  std::string describe;                        // plain words for the report
+  std::string magnitude;                       // the fitted parameter; empty: the effect is not a candidate
+  double none = 0;                             // the magnitude's "no effect" value
+  double probe = 0;                            // its screening value (clamped to the parameter's bounds)
+  int rank = 0;                                // screening and report order of default_candidates (lower first,
+                                               // registry order among equals)
+  // Optional: what depends on the recording and the case (fixed parameters, a placement step,
+  // evidence, another probe), set on the spec default_candidates built from the fields above.
+  std::function<void(const Recording&, const CandidateOptions&, CandidateSpec&)> adapt;
 };
 
 std::vector<CandidateSpec> default_candidates(const Recording& rec, const CandidateOptions& opt,

@@ -10,9 +10,9 @@
 // deterministic (no clock, no global random state: any random draw comes from the effect's own
 // seed parameter).
 //
-// One file per effect (diagnosis/effects/<name>.cpp defines `EffectDef <name>_effect()`), listed
-// once in the checked-in table diagnosis/effects_registry.cpp: adding an effect is one file and
-// one line there. The registered effects (what each changes exactly is in its file and in
+// One file per effect (diagnosis/effects/<name>.cpp defines `EffectDef <name>_effect()`, its
+// candidate spec for the diagnosis included), listed once in the checked-in table
+// diagnosis/effects_registry.cpp: adding an effect is one file and one row there. The registered effects (what each changes exactly is in its file and in
 // EffectDef::changes):
 //
 //   stratification      per-layer contact parameters pulled to / pushed from their thickness-
@@ -59,6 +59,7 @@
 #include <vector>
 
 #include "coupling/trench_run.hpp"
+#include "diagnosis/candidates.hpp"
 #include "dem/simulation.hpp"
 #include "dem/soil_bin.hpp"
 
@@ -111,6 +112,9 @@ struct EffectDef {
   std::function<std::pair<std::string, std::string>(const EffectValues&)> check;
   // Throws EffectError when the set-up does not allow it (e.g. a band with no particle in it).
   std::function<EffectReport(const EffectValues&, TrenchSetup&)> apply;
+  // The effect as a candidate of the diagnosis (diagnosis/candidates.hpp): its fitted magnitude,
+  // "no effect" value, probe and placement. Empty magnitude: not a candidate.
+  CandidateDef candidate;
 };
 
 // An effect switched on: its definition and every parameter's value (defaults filled in).

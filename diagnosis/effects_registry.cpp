@@ -1,6 +1,7 @@
 // The checked-in table of candidate effects (diagnosis/effects.hpp). Adding an effect: one file
-// diagnosis/effects/<name>.cpp defining `EffectDef <name>_effect()`, listed in
-// diagnosis/CMakeLists.txt, and one declaration and one row here.
+// diagnosis/effects/<name>.cpp defining `EffectDef <name>_effect()` (its candidate spec for the
+// diagnosis included, EffectDef::candidate; diagnosis/CMakeLists.txt finds the file by a glob),
+// and one row here (the declaration and the table entry).
 #include "diagnosis/effects.hpp"
 
 namespace diagnosis {

@@ -60,6 +60,11 @@ EffectDef adhesion_effect() {
     effects::reprepare(s.sim, &rep);
     return rep;
   };
+  d.candidate.describe = "soil-tool adhesion (JKR surface energy of soil on steel)";
+  d.candidate.magnitude = "surface_energy";
+  d.candidate.none = 0;
+  d.candidate.probe = 5;
+  d.candidate.rank = 0;
   return d;
 }
 

@@ -74,6 +74,18 @@ EffectDef bond_spread_effect() {
     rep.notes.push_back("no bonds: the spread acts on the JKR surface energy (8 classes)");
     return rep;
   };
+  d.candidate.describe = "a spread of bond strength";
+  d.candidate.magnitude = "spread";
+  d.candidate.none = 0;
+  d.candidate.probe = 0.5;
+  d.candidate.rank = 6;
+  d.candidate.adapt = [](const Recording&, const CandidateOptions& opt, CandidateSpec& c) {
+    c.fixed = {{"seed", 1.0}};
+    if (!opt.bonds)
+      c.place = [](const Located&, std::map<std::string, double>&, double&) {
+        return std::string("the base case forms no bonds, so a spread of their strength has nothing to act on");
+      };
+  };
   return d;
 }
 

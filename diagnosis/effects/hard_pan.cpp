@@ -56,6 +56,21 @@ EffectDef hard_pan_effect() {
     if (!s.bonds) rep.notes.push_back("no bonds: surface energy and friction scaled; stiffness_factor and the bond strengths have nothing to act on");
     return rep;
   };
+  // candidate: the deepest case layer the tool reaches (the tool's depth band without layers)
+  d.candidate.describe = "a hard pan (a depth band of stronger, stiffer soil)";
+  d.candidate.magnitude = "strength_factor";
+  d.candidate.none = 1;
+  d.candidate.probe = 3;
+  d.candidate.rank = 1;
+  d.candidate.adapt = [](const Recording&, const CandidateOptions& opt, CandidateSpec& c) {
+    double top = 0, bottom = opt.tool_depth;
+    double prev = 0;
+    for (double b : opt.layer_bottoms) {
+      if (prev < opt.tool_depth) { top = prev; bottom = b; }
+      prev = b;
+    }
+    c.fixed = {{"top", top}, {"bottom", bottom}, {"friction_factor", 1.0}, {"stiffness_factor", 1.0}};
+  };
   return d;
 }
 

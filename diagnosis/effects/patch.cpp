@@ -7,6 +7,8 @@
 //   bond stiffnesses     x stiffness_factor  (with bonds: table and every bond inside)
 // mixed for pairs across the patch's edges; rows with the walls and the tool unchanged. Factors
 // below 1 make the patch weaker. The full width of the bin is affected.
+#include <cmath>
+
 #include "diagnosis/effects.hpp"
 #include "diagnosis/effects_support.hpp"
 
@@ -54,6 +56,27 @@ EffectDef patch_effect() {
     rep.add("bonds_scaled", static_cast<double>(r.bonds_scaled));
     if (!s.bonds) rep.notes.push_back("no bonds: surface energy and friction scaled; stiffness_factor and the bond strengths have nothing to act on");
     return rep;
+  };
+  // candidate: placed on the travel range of the strongest draft region, probed on its side
+  d.candidate.describe = "an along-track patch of stronger or weaker soil";
+  d.candidate.magnitude = "strength_factor";
+  d.candidate.none = 1;
+  d.candidate.probe = 2;
+  d.candidate.rank = 2;
+  d.candidate.adapt = [](const Recording& rec, const CandidateOptions&, CandidateSpec& c) {
+    c.fixed = {{"depth", 2.0}, {"friction_factor", 1.0}, {"stiffness_factor", 1.0}};
+    const double zone = rec.conditions.zone_x1 - rec.conditions.zone_x0;
+    c.place = [zone](const Located& L, std::map<std::string, double>& fixed, double& probe) {
+      const Region* r = nullptr;
+      for (const Region& g : L.force.regions)
+        if (!r || std::abs(g.z) > std::abs(r->z)) r = &g;
+      if (!r) return std::string("no draft region was located for it to cover");
+      if (r->to - r->from >= 0.9 * zone) return std::string("the draft differs over the whole data zone, not over a patch");
+      fixed["x0"] = r->from;
+      fixed["x1"] = r->to;
+      probe = r->mean_residual > 0 ? 2.0 : 0.5;
+      return std::string();
+    };
   };
   return d;
 }

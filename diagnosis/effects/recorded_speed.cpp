@@ -7,6 +7,9 @@
 // Limitation: coupling::SpeedProfile is analytic (accelerate, hold, decelerate), so a speed that
 // varies along the data zone (a recorded speed-vs-x table) cannot be followed yet; the factor is
 // the recorded mean over the zone (for the same travel time: the harmonic mean of v(x)).
+#include <cmath>
+#include <cstdio>
+
 #include "diagnosis/effects.hpp"
 
 namespace diagnosis {
@@ -27,6 +30,36 @@ EffectDef recorded_speed_effect() {
     rep.add("nominal_speed_m_s", nominal);
     rep.add("speed_m_s", s.run.field_speed);
     return rep;
+  };
+  // candidate: probed at the recorded mean speed over the nominal one in the data zone, and
+  // pointed to by the recording itself when that ratio is off 1 by 1 % or more
+  d.candidate.describe = "the recorded tractor speed instead of the nominal one";
+  d.candidate.magnitude = "speed_factor";
+  d.candidate.none = 1;
+  d.candidate.probe = 1;
+  d.candidate.rank = 5;
+  d.candidate.adapt = [](const Recording& rec, const CandidateOptions&, CandidateSpec& c) {
+    double mean = 0;
+    int n = 0;
+    if (rec.force.speed)
+      for (std::size_t k = 0; k < rec.force.size(); ++k)
+        if (rec.force.x[k] >= rec.conditions.zone_x0 && rec.force.x[k] <= rec.conditions.zone_x1) {
+          mean += (*rec.force.speed)[k];
+          ++n;
+        }
+    const double ratio = n > 0 ? mean / n / rec.conditions.nominal_speed : 1.0;
+    c.probe = ratio;
+    if (n > 0 && std::abs(ratio - 1) >= 0.01) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "the recorded speed averages %.3g x the nominal one in the data zone", ratio);
+      c.evidence = buf;
+    }
+    c.place = [n, ratio](const Located&, std::map<std::string, double>&, double& probe) {
+      if (n == 0) return std::string("the recording has no speed column");
+      if (std::abs(ratio - 1) < 1e-3) return std::string("the recorded speed is the nominal one");
+      probe = ratio;
+      return std::string();
+    };
   };
   return d;
 }

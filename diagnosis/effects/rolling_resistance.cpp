@@ -35,6 +35,11 @@ EffectDef rolling_resistance_effect() {
     effects::reprepare(s.sim, &rep);
     return rep;
   };
+  d.candidate.describe = "a changed rolling resistance (particle shape)";
+  d.candidate.magnitude = "factor";
+  d.candidate.none = 1;
+  d.candidate.probe = 1.5;
+  d.candidate.rank = 4;
   return d;
 }
 

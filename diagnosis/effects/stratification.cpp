@@ -134,6 +134,11 @@ EffectDef stratification_effect() {
     rep.add("bonds_rescaled", static_cast<double>(nb));
     return rep;
   };
+  d.candidate.describe = "the layering itself (per-layer parameters against their mean)";
+  d.candidate.magnitude = "contrast";
+  d.candidate.none = 1;
+  d.candidate.probe = 0;
+  d.candidate.rank = 3;
   return d;
 }
 
