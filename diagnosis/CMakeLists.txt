@@ -19,6 +19,7 @@ add_library(trench_diagnosis STATIC
   diagnose.cpp
   candidates.cpp
   scalars.cpp
+  systematic.cpp
   ${DIAGNOSIS_EFFECTS})
 target_include_directories(trench_diagnosis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_diagnosis PUBLIC trench_coupling trench_dem

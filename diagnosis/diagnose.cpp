@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -35,10 +36,112 @@ struct Context {
   AlignedForce base_force;                 // fixes the force sample set
   std::vector<double> z_rec;               // flattened station points
   std::vector<int> point_station;          // station number of each point
+  std::vector<double> point_y;             // y of each point
   double sigma_f = 1, sigma_p = 1;
   double rho_f = 0, rho_p = 0;
+  double rho_f_up = 0, rho_p_up = 0;       // upper 95 % bounds: the systematic residual's blocks
+  std::size_t block_f = 1, block_p = 1;    // points per block
   Halves halves;
   int simulations = 0;
+
+  // The systematic residual's blocks of recording - m over one half (fit 1, held 0, all -1):
+  // the draft along travel (blocks within each travel block of the split), and the stations'
+  // averaged profile across the track (stations of one y grid averaged point by point over the
+  // points `mask` keeps; stations on other grids blocked one by one).
+  struct SysBlocks {
+    Blocks force, profile;
+  };
+  struct SysSelection {
+    std::vector<std::size_t> force;                 // sample indices
+    std::vector<int> force_group;
+    std::vector<std::vector<std::size_t>> profile;  // per averaged point: the flattened points averaged
+    std::vector<int> profile_group;
+    std::vector<double> profile_y;
+  };
+  SysSelection select(int half, const std::vector<char>& mask) const {
+    SysSelection S;
+    int g = -1;
+    for (std::size_t k = 0; k < base_force.size(); ++k) {
+      if (half >= 0 && halves.force_fit[k] != half) continue;
+      if (S.force.empty() || k != S.force.back() + 1 || halves.force_fit[k] != halves.force_fit[S.force.back()]) ++g;
+      // all data: the travel blocks of the split are the groups too
+      S.force.push_back(k);
+      S.force_group.push_back(g);
+    }
+    // the half's stations, in order, with their points
+    std::vector<std::vector<std::size_t>> st;
+    for (std::size_t k = 0; k < z_rec.size(); ++k) {
+      if (half >= 0 && halves.point_fit[k] != half) continue;
+      const std::size_t s = static_cast<std::size_t>(point_station[k]);
+      if (st.size() <= s) st.resize(s + 1);
+      st[s].push_back(k);
+    }
+    std::vector<std::vector<std::size_t>> stations;
+    for (auto& v : st)
+      if (!v.empty()) stations.push_back(v);
+    if (stations.empty()) return S;
+    bool same = true;
+    for (const auto& v : stations) {
+      if (v.size() != stations[0].size()) { same = false; break; }
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (std::abs(point_y[v[i]] - point_y[stations[0][i]]) > 1e-9) same = false;
+    }
+    if (same) {
+      for (std::size_t i = 0; i < stations[0].size(); ++i) {
+        std::vector<std::size_t> pts;
+        for (const auto& v : stations)
+          if (mask[v[i]]) pts.push_back(v[i]);
+        if (pts.empty()) continue;
+        S.profile.push_back(pts);
+        S.profile_group.push_back(0);
+        S.profile_y.push_back(point_y[stations[0][i]]);
+      }
+    } else {
+      for (std::size_t s = 0; s < stations.size(); ++s)
+        for (std::size_t k : stations[s])
+          if (mask[k]) {
+            S.profile.push_back({k});
+            S.profile_group.push_back(static_cast<int>(s));
+            S.profile_y.push_back(point_y[k]);
+          }
+    }
+    return S;
+  }
+  std::vector<double> force_residual(const SysSelection& S, const Samples& m) const {
+    std::vector<double> r;
+    for (std::size_t k : S.force) r.push_back(base_force.fx_rec[k] - m.fx[k]);
+    return r;
+  }
+  std::vector<double> profile_residual(const SysSelection& S, const Samples& m) const {
+    std::vector<double> r;
+    for (const auto& pts : S.profile) {
+      double sum = 0;
+      for (std::size_t k : pts) sum += z_rec[k] - m.z[k];
+      r.push_back(sum / static_cast<double>(pts.size()));
+    }
+    return r;
+  }
+  SysBlocks blocks(const SysSelection& S, const Samples& m) const {
+    SysBlocks b;
+    BlockSeries f;
+    f.residual = force_residual(S, m);
+    f.sd.assign(f.residual.size(), sigma_f);
+    f.group = S.force_group;
+    for (std::size_t k : S.force) f.pos.push_back(base_force.x[k]);
+    f.rho = std::clamp(rho_f_up, 0.0, 0.98);
+    b.force = make_blocks(f, block_f);
+    BlockSeries p;
+    p.residual = profile_residual(S, m);
+    for (const auto& pts : S.profile) p.sd.push_back(sigma_p / std::sqrt(static_cast<double>(pts.size())));
+    p.group = S.profile_group;
+    p.pos = S.profile_y;
+    p.rho = std::clamp(rho_p_up, 0.0, 0.98);
+    b.profile = make_blocks(p, block_p);
+    return b;
+  }
+  SysBlocks same(const SysBlocks& b, const SysSelection& S, const Samples& m) const {
+    return {same_blocks(b.force, force_residual(S, m)), same_blocks(b.profile, profile_residual(S, m))};
+  }
 
   Samples run(const std::vector<EffectSetting>& settings, SimResult* keep = nullptr) {
     SimResult r = simulate(settings);
@@ -113,6 +216,14 @@ FitSummary summarize(const Recording& rec, const SimResult& r, const Context& ct
   out.n_force = f.n_force;
   out.n_profile = f.n_profile;
   out.chi2 = ctx.chi2(s, -1, ctx.mask_of({&s}));
+  const std::vector<char> mask = ctx.mask_of({&s});
+  const auto all = ctx.blocks(ctx.select(-1, mask), s);
+  out.sys_fx = systematic_residual(all.force);
+  out.sys_profile = systematic_residual(all.profile);
+  const auto held = ctx.blocks(ctx.select(0, mask), s);
+  out.sys_fx_held = systematic_residual(held.force);
+  out.sys_profile_held = systematic_residual(held.profile);
+  out.sys_held = pooled_systematic({&held.force, &held.profile});
   return out;
 }
 
@@ -148,6 +259,44 @@ double station_scatter_sd(const std::vector<AlignedProfile>& ps) {
   const double m0 = med(dev);
   for (double& d : dev) d = std::abs(d - m0);
   return 1.4826 * med(dev) * std::sqrt(S / (S - 1));
+}
+
+// The profile noise's correlation along y from the scatter between stations: each station's
+// residual less the stations' mean residual at each y (a systematic difference that is the same at
+// every station cancels), estimate_noise of each such series, rho and rho_se averaged over the
+// stations (rho_se / sqrt(stations)). rho < 0 when fewer than two stations share a grid of at
+// least 8 points.
+NoiseEstimate station_scatter_correlation(const std::vector<AlignedProfile>& ps) {
+  NoiseEstimate out;
+  out.rho = -1;
+  if (ps.size() < 2) return out;
+  const std::size_t n = ps[0].y.size();
+  for (const AlignedProfile& p : ps)
+    if (p.y.size() != n) return out;
+  std::vector<std::vector<double>> dev(ps.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    double sum = 0;
+    bool all = true;
+    for (const AlignedProfile& p : ps) {
+      if (std::abs(p.y[k] - ps[0].y[k]) > 1e-9) return out;
+      const double r = p.z_rec[k] - p.z_sim[k];
+      all = all && std::isfinite(r);
+      sum += r;
+    }
+    if (!all) continue;
+    for (std::size_t s = 0; s < ps.size(); ++s) dev[s].push_back(ps[s].z_rec[k] - ps[s].z_sim[k] - sum / static_cast<double>(ps.size()));
+  }
+  if (dev[0].size() < 8) return out;
+  double rho = 0, se = 0;
+  for (const auto& d : dev) {
+    const NoiseEstimate e = estimate_noise(d);
+    rho += e.rho;
+    se += e.rho_se;
+  }
+  const double S = static_cast<double>(dev.size());
+  out.rho = rho / S;
+  out.rho_se = se / S / std::sqrt(S);
+  return out;
 }
 
 // force_noise: the draft residual's noise when it is known (from a replicate), else null and
@@ -382,7 +531,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
                    const DiagnosisOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   Diagnosis D;
-  Context ctx{rec, simulate, {}, {}, {}, 1, 1, 0, 0, {}, 0};
+  Context ctx{rec, simulate, {}, {}, {}, {}, 1, 1, 0, 0, 0, 0, 1, 1, {}, 0};
 
   // 1. base
   std::vector<EffectSetting> current;
@@ -399,9 +548,10 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
   ctx.base_force = align_force(rec, D.base.force);
   const std::vector<AlignedProfile> bp = align_profiles(rec, D.base.profiles);
   for (std::size_t s = 0; s < bp.size(); ++s)
-    for (double z : bp[s].z_rec) {
-      ctx.z_rec.push_back(z);
+    for (std::size_t k = 0; k < bp[s].z_rec.size(); ++k) {
+      ctx.z_rec.push_back(bp[s].z_rec[k]);
       ctx.point_station.push_back(static_cast<int>(s));
+      ctx.point_y.push_back(bp[s].y[k]);
     }
   const EnsembleNoise en = ens ? ensemble_noise(rec, *opt.ensemble, D.base) : EnsembleNoise{};
   const bool known_noise = ens || opt.replicate;
@@ -442,7 +592,20 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
     }
   }
   ctx.sigma_p = std::max(sp, 1e-6);
-  ctx.rho_p = mp.y.size() >= 8 ? estimate_noise(mp.residual).rho : 0.0;
+  if (mp.y.size() >= 8) {
+    const NoiseEstimate pe = estimate_noise(mp.residual);
+    ctx.rho_p = pe.rho;
+    // the systematic residual's profile blocks: the correlation of the noise alone, from the
+    // scatter between stations where there are several (the averaged residual's own estimate
+    // takes a smooth systematic difference for correlation), else the averaged residual's
+    const NoiseEstimate sc = station_scatter_correlation(bp);
+    ctx.rho_p_up = sc.rho >= 0 ? sc.rho_upper() : pe.rho_upper();
+  }
+  ctx.rho_f_up = nf.rho_upper();
+  ctx.block_f = block_length(std::clamp(ctx.rho_f_up, 0.0, 0.98), opt.block_correlation_lengths);
+  ctx.block_p = block_length(std::clamp(ctx.rho_p_up, 0.0, 0.98), opt.block_correlation_lengths);
+  D.block_force = ctx.block_f;
+  D.block_profile = ctx.block_p;
   D.sigma_force = ctx.sigma_f;
   D.sigma_profile = ctx.sigma_p;
   D.rho_force = ctx.rho_f;
@@ -477,6 +640,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
   SimResult cur_result = D.base;
   Located located = D.located_base;
   std::vector<std::pair<const CandidateSpec*, std::map<std::string, double>>> acc_specs;   // of D.accepted
+  std::vector<std::pair<std::vector<double>, std::vector<double>>> changes;                // of D.accepted: fx, z
 
   for (int round = 0; round < opt.max_rounds && !pool.empty(); ++round) {
     bool only_evidence = false;
@@ -571,6 +735,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       Samples m;
       SimResult r;
       double fit_chi2 = 0;
+      std::vector<double> change_fx, change_z;   // what the fitted effect changed (samples; NaN where no profile value)
     };
     std::vector<Outcome> outcomes;
     for (std::size_t rank = 0; rank < ok.size() && static_cast<int>(rank) < std::max(1, opt.fit_top); ++rank) {
@@ -597,16 +762,33 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       NestedFTest ft, ht;
       if (best.p != c.none && fit_ext > 0 && ne_fit > k_params + 1) ft = nested_f_test(fit_base, fit_ext, 0, k_params, ne_fit);
       if (best.p != c.none && held_ext > 0 && ne_held > k_params + 1) ht = nested_f_test(held_base, held_ext, 0, k_params, ne_held);
+      // step 5b: the held-out systematic residual, base and fitted on the same blocks
+      const Context::SysSelection hs = ctx.select(0, mask);
+      const Context::SysBlocks hb = ctx.blocks(hs, cur), hm = ctx.same(hb, hs, best.m);
+      const SystematicFallTest fall = systematic_fall_test({&hb.force, &hb.profile}, {&hm.force, &hm.profile});
       D.log.push_back(c.effect + ": fitted " + c.magnitude + " = " + fmt(best.p, 4) + " " + c.unit + " (sd " + fmt(sd, 2) +
                       ") with " + std::to_string(ev.size() - 2) + " simulations; fit half chi2 " + fmt(fit_base, 5) +
-                      " -> " + fmt(fit_ext, 5) + " (F p = " + fmt(ft.p_value, 3) + "), held-out chi2 " +
-                      fmt(held_base, 5) + " -> " + fmt(held_ext, 5) + " (F p = " + fmt(ht.p_value, 3) + ")");
+                      " -> " + fmt(fit_ext, 5) + " (F p = " + fmt(ft.p_value, 3) + "); held-out systematic chi2 over " +
+                      std::to_string(fall.blocks) + " blocks " + fmt(fall.chi2_base, 4) + " -> " + fmt(fall.chi2_model, 4) +
+                      " (z = " + fmt(fall.z, 3) + ", p = " + fmt(fall.p_value, 3) + "); held-out raw chi2 " +
+                      fmt(held_base, 5) + " -> " + fmt(held_ext, 5) + " (F p = " + fmt(ht.p_value, 3) + ", not a criterion)");
       Outcome o;
       o.s = &s;
-      o.pass = ft.p_value < opt.alpha && held_ext < held_base && ht.p_value < opt.alpha;
+      const bool held_ok = best.p != c.none && fall.fall > 0 && fall.p_value < opt.alpha;
+      o.pass = ft.p_value < opt.alpha && held_ok;
       if (ft.p_value >= opt.alpha) o.why = "the improvement on the fit half is not significant (F test p = " + fmt(ft.p_value, 3) + ")";
-      else if (!(held_ext < held_base)) o.why = "it does not hold on held-out data (chi2 " + fmt(held_base, 5) + " -> " + fmt(held_ext, 5) + ")";
-      else if (!o.pass) o.why = "the held-out improvement is not significant (F test p = " + fmt(ht.p_value, 3) + ")";
+      else if (!(fall.fall > 0))
+        o.why = "it does not hold on held-out data (systematic chi2 " + fmt(fall.chi2_base, 4) + " -> " + fmt(fall.chi2_model, 4) +
+                " over " + std::to_string(fall.blocks) + " blocks)";
+      else if (!o.pass)
+        o.why = "the fall of the held-out systematic residual is not significant (chi2 " + fmt(fall.chi2_base, 4) + " -> " +
+                fmt(fall.chi2_model, 4) + " over " + std::to_string(fall.blocks) + " blocks, z = " + fmt(fall.z, 3) +
+                ", p = " + fmt(fall.p_value, 3) + ")";
+      o.A.heldout_fall = fall;
+      o.change_fx.resize(best.m.fx.size());
+      for (std::size_t k = 0; k < best.m.fx.size(); ++k) o.change_fx[k] = best.m.fx[k] - cur.fx[k];
+      o.change_z.resize(best.m.z.size());
+      for (std::size_t k = 0; k < best.m.z.size(); ++k) o.change_z[k] = best.m.z[k] - cur.z[k];
       o.A.setting = setting_at(best.p);
       o.A.describe = c.describe;
       o.A.magnitude = c.magnitude;
@@ -614,7 +796,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       o.A.value = best.p;
       o.A.sd = sd;
       o.A.p_fit = ft.p_value;
-      o.A.p_heldout = ht.p_value;
+      o.A.p_heldout = fall.p_value;
       o.A.chi2_before = ctx.chi2(cur, -1, mask);
       o.A.chi2_after = ctx.chi2(best.m, -1, mask);
       o.m = best.m;
@@ -638,6 +820,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       D.log.push_back("accept " + win->s->c->effect + " (lowest fit-half chi2 of the " + std::to_string(outcomes.size()) +
                       " fitted)");
       D.accepted.push_back(win->A);
+      changes.push_back({win->change_fx, win->change_z});
       current.push_back(win->A.setting);
       cur = win->m;
       cur_result = win->r;
@@ -681,6 +864,92 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
     }
     located = locate(rec, cur_result, ctx.sigma_p, known_noise ? &nf : nullptr, opt.locate);
   }
+  // 6. what no candidate explains: the mismatch located against the final model. An accepted
+  // effect that acts there moved the model toward the recording without explaining the mismatch:
+  // withdrawn, and the model without it located again
+  auto acts_on = [&](const std::pair<std::vector<double>, std::vector<double>>& ch, const Located& L, std::string& where) {
+    char buf[320];
+    for (const Region& r : L.force.regions) {
+      double sum = 0;
+      std::size_t n = 0;
+      for (std::size_t k = r.first; k <= r.last && k < ch.first.size(); ++k) { sum += ch.first[k]; ++n; }
+      if (n == 0) continue;
+      NoiseEstimate ne;
+      ne.sigma = ctx.sigma_f;
+      ne.rho = std::clamp(ctx.rho_f_up, 0.0, 0.98);
+      const double sdm = std::sqrt(variance_of_mean(ne, n));
+      if (std::abs(sum / n) >= opt.act_z * sdm) {
+        std::snprintf(buf, sizeof buf,
+                      "it changes the draft between x = %.3g and %.3g m by %+.4g N (%.3g sd of that mean), but the recording "
+                      "still differs from the model with it there by %+.4g N (z = %.3g)",
+                      r.from, r.to, sum / n, std::abs(sum / n) / sdm, r.mean_residual, r.z);
+        where = buf;
+        return true;
+      }
+    }
+    for (const Region& r : L.profile.regions) {
+      double sum = 0;
+      std::size_t n = 0;
+      std::set<int> st;
+      for (std::size_t k = 0; k < ch.second.size(); ++k)
+        if (ctx.point_y[k] >= r.from - 1e-9 && ctx.point_y[k] <= r.to + 1e-9 && std::isfinite(ch.second[k])) {
+          sum += ch.second[k];
+          ++n;
+          st.insert(ctx.point_station[k]);
+        }
+      if (n == 0) continue;
+      NoiseEstimate ne;
+      ne.sigma = ctx.sigma_p;
+      ne.rho = std::clamp(ctx.rho_p_up, 0.0, 0.98);
+      const double ns = static_cast<double>(st.size());
+      const double sdm = std::sqrt(variance_of_mean(ne, std::max<std::size_t>(1, n / st.size())) / ns);
+      if (std::abs(sum / n) >= opt.act_z * sdm) {
+        std::snprintf(buf, sizeof buf,
+                      "it changes the surface between y = %.3g and %.3g m by %+.3g mm (%.3g sd of that mean), but the recording "
+                      "still differs from the model with it there by %+.3g mm (z = %.3g)",
+                      r.from, r.to, 1e3 * sum / n, std::abs(sum / n) / sdm, r.mean_residual_mm(), r.z);
+        where = buf;
+        return true;
+      }
+    }
+    return false;
+  };
+  while (anything(located) && !D.accepted.empty()) {
+    std::vector<std::size_t> out;
+    std::vector<std::string> whys;
+    for (std::size_t i = 0; i < D.accepted.size(); ++i) {
+      std::string where;
+      if (acts_on(changes[i], located, where)) {
+        out.push_back(i);
+        whys.push_back(where);
+      }
+    }
+    if (out.empty()) break;
+    for (std::size_t j = out.size(); j-- > 0;) {
+      const std::size_t i = out[j];
+      const AcceptedEffect& a = D.accepted[i];
+      const std::string why = "withdrawn: fitted at " + a.magnitude + " = " + fmt(a.value, 4) +
+                              " and significant on both halves, but it does not explain the mismatch where it acts: " + whys[j];
+      D.log.push_back(a.setting.name + ": " + why);
+      D.rejected.push_back({a.setting.name, why, 0});
+      D.withdrawn.push_back(a.setting.name);
+      D.accepted.erase(D.accepted.begin() + static_cast<std::ptrdiff_t>(i));
+      changes.erase(changes.begin() + static_cast<std::ptrdiff_t>(i));
+    }
+    current.clear();
+    for (const AcceptedEffect& a : D.accepted) current.push_back(a.setting);
+    if (current.empty()) {
+      cur_result = D.base;
+      cur = ctx.samples_of(D.base);
+    } else {
+      cur = ctx.run(current, &cur_result);
+    }
+    located = locate(rec, cur_result, ctx.sigma_p, known_noise ? &nf : nullptr, opt.locate);
+  }
+  D.unexplained = located;
+  if (anything(located))
+    D.log.push_back("located but unexplained: " + std::to_string(located.force.regions.size()) + " draft range(s) and " +
+                    std::to_string(located.profile.regions.size()) + " profile band(s) still differ from the final model");
   D.final_model = cur_result;
   D.fit_after = summarize(rec, cur_result, ctx, cur);
   D.simulations = ctx.simulations + (ens || opt.replicate ? 1 : 0);   // the replicate (or the base ensemble) counts
@@ -705,9 +974,17 @@ nlohmann::json region_json(const Region& r, bool profile) {
   }
   return j;
 }
+nlohmann::json sys_json(const SystematicResidual& s, double scale) {
+  return {{"systematic", scale * s.rms}, {"raw_block_rms", scale * s.raw_rms}, {"noise_block_rms", scale * s.noise_rms},
+          {"chi2", s.chi2}, {"blocks", s.blocks}, {"p_noise", s.p_noise}};
+}
 nlohmann::json fit_json(const FitSummary& f) {
   return {{"rms_draft_N", f.rms_fx}, {"rms_vertical_N", f.rms_fz}, {"rms_profile_mm", 1e3 * f.rms_profile},
-          {"chi2", f.chi2}, {"force_samples", f.n_force}, {"profile_points", f.n_profile}};
+          {"chi2", f.chi2}, {"force_samples", f.n_force}, {"profile_points", f.n_profile},
+          {"systematic_draft_N", sys_json(f.sys_fx, 1)}, {"systematic_profile_mm", sys_json(f.sys_profile, 1e3)},
+          {"heldout_systematic_draft_N", sys_json(f.sys_fx_held, 1)},
+          {"heldout_systematic_profile_mm", sys_json(f.sys_profile_held, 1e3)},
+          {"heldout_systematic_pooled", {{"chi2", f.sys_held.chi2}, {"blocks", f.sys_held.blocks}, {"p_noise", f.sys_held.p_noise}}}};
 }
 std::string layer_sentence(const std::map<std::string, double>& ld) {
   double tot = 0;
@@ -720,6 +997,28 @@ std::string layer_sentence(const std::map<std::string, double>& ld) {
   return "; in the model the draft is carried " + fmt(100 * bv / tot, 2) + " % by the " + best + " layer";
 }
 }  // namespace
+
+std::string diagnosis_verdict(const Diagnosis& d) {
+  const bool located = !d.located_base.force.regions.empty() || !d.located_base.profile.regions.empty();
+  const std::size_t nu = d.unexplained.force.regions.size() + d.unexplained.profile.regions.size();
+  std::string names;
+  for (const AcceptedEffect& a : d.accepted) names += (names.empty() ? "" : ", ") + a.setting.name;
+  if (!located && d.accepted.empty()) return "no mismatch beyond the noise was located; nothing is accepted.";
+  std::string v;
+  if (!d.accepted.empty()) v = "explained by " + names + (nu ? "; " : ".");
+  if (nu) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "located but unexplained: %zu mismatch%s (%zu in the draft, %zu in the profile) remain%s, and no "
+                  "candidate explains %s",
+                  nu, nu == 1 ? "" : "es", d.unexplained.force.regions.size(), d.unexplained.profile.regions.size(),
+                  nu == 1 ? "s" : "", nu == 1 ? "it" : "them");
+    v += buf;
+    v += d.accepted.empty() ? "; nothing is accepted." : ".";
+  } else if (d.accepted.empty()) {
+    v = "the located mismatch does not stand against the held-out data; nothing is accepted.";
+  }
+  return v;
+}
 
 std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
   nlohmann::json j;
@@ -742,11 +1041,29 @@ std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
     acc.push_back({{"effect", a.setting.name}, {"parameters", a.setting.params}, {"fitted", a.magnitude},
                    {"value", a.value}, {"sd", std::isfinite(a.sd) ? nlohmann::json(a.sd) : nlohmann::json(nullptr)},
                    {"unit", a.unit}, {"p_fit", a.p_fit}, {"p_heldout", a.p_heldout},
-                   {"chi2_before", a.chi2_before}, {"chi2_after", a.chi2_after}});
+                   {"chi2_before", a.chi2_before}, {"chi2_after", a.chi2_after},
+                   {"heldout_systematic_fall", {{"chi2_before", a.heldout_fall.chi2_base}, {"chi2_after", a.heldout_fall.chi2_model},
+                                                {"blocks", a.heldout_fall.blocks}, {"z", a.heldout_fall.z},
+                                                {"p", a.heldout_fall.p_value}}}});
   j["accepted_effects"] = acc;
   nlohmann::json rej = nlohmann::json::array();
   for (const RejectedEffect& r : d.rejected) rej.push_back({{"effect", r.effect}, {"why", r.why}, {"explained", r.explained}});
   j["rejected_effects"] = rej;
+  nlohmann::json un = nlohmann::json::array();
+  for (const Region& r : d.unexplained.force.regions) {
+    auto e = region_json(r, false);
+    e["kind"] = "draft along travel";
+    un.push_back(e);
+  }
+  for (const Region& r : d.unexplained.profile.regions) {
+    auto e = region_json(r, true);
+    e["kind"] = "surface profile across the track";
+    un.push_back(e);
+  }
+  j["unexplained_mismatches"] = un;
+  j["withdrawn_effects"] = d.withdrawn;
+  j["verdict"] = diagnosis_verdict(d);
+  j["systematic_blocks"] = {{"draft_samples_per_block", d.block_force}, {"profile_points_per_block", d.block_profile}};
   j["fit_before"] = fit_json(d.fit_before);
   j["fit_after"] = fit_json(d.fit_after);
   j["noise"] = {{"draft_sd_N", d.sigma_force},
@@ -782,6 +1099,7 @@ std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
     os << "- The surface is " << fmt(std::abs(r.mean_residual_mm())) << " mm " << (r.mean_residual > 0 ? "higher" : "lower")
        << " in the recording between y = " << fmt(r.from) << " and " << fmt(r.to) << " m (surface between z = "
        << fmt(1e3 * r.z_min) << " and " << fmt(1e3 * r.z_max) << " mm; z = " << fmt(r.z) << ").\n";
+  os << "\n**Verdict:** " << diagnosis_verdict(d) << "\n";
   os << "\n## What explains it\n\n";
   if (d.accepted.empty()) os << "No candidate effect improves the fit significantly on both halves of the data.\n";
   for (const AcceptedEffect& a : d.accepted) {
@@ -791,7 +1109,9 @@ std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
     for (const auto& [k, v] : a.setting.params)
       if (k != a.magnitude) os << ", " << k << " = " << fmt(v, 4);
     os << ". Chi-square " << fmt(a.chi2_before, 5) << " → " << fmt(a.chi2_after, 5) << " (F test p = " << fmt(a.p_fit, 2)
-       << " on the fit half, " << fmt(a.p_heldout, 2) << " on held-out data).\n";
+       << " on the fit half); held-out systematic residual: chi-square of the block means " << fmt(a.heldout_fall.chi2_base, 4)
+       << " → " << fmt(a.heldout_fall.chi2_model, 4) << " on " << a.heldout_fall.blocks << " blocks (z = " << fmt(a.heldout_fall.z, 3)
+       << ", p = " << fmt(a.p_heldout, 2) << ").\n";
   }
   if (d.ensemble > 1)
     os << "\nEvery model here is the mean of " << d.ensemble << " runs on " << d.ensemble
@@ -799,7 +1119,32 @@ std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d) {
        << fmt(d.sigma_force / std::sqrt(1 + 1.0 / d.ensemble)) << " N a sample, stays in every residual).\n";
   os << "\nDraft residual RMS " << fmt(d.fit_before.rms_fx, 4) << " N → " << fmt(d.fit_after.rms_fx, 4)
      << " N; profile residual RMS " << fmt(1e3 * d.fit_before.rms_profile) << " mm → " << fmt(1e3 * d.fit_after.rms_profile)
-     << " mm.\n\n## Candidates not accepted\n\n";
+     << " mm (raw: reported, never the criterion; it cannot fall below one realization's own scatter).\n";
+  os << "\nSystematic residual (block means of the residual over blocks of " << d.block_force << " draft samples and "
+     << d.block_profile << " points of the station-averaged profile, several correlation lengths of the noise, net of "
+     << "their expected noise): draft " << fmt(d.fit_before.sys_fx.rms, 4) << " N → " << fmt(d.fit_after.sys_fx.rms, 4)
+     << " N over all the data, " << fmt(d.fit_before.sys_fx_held.rms, 4) << " N → " << fmt(d.fit_after.sys_fx_held.rms, 4)
+     << " N on the held-out half; profile " << fmt(1e3 * d.fit_before.sys_profile.rms) << " mm → "
+     << fmt(1e3 * d.fit_after.sys_profile.rms) << " mm, held-out " << fmt(1e3 * d.fit_before.sys_profile_held.rms) << " mm → "
+     << fmt(1e3 * d.fit_after.sys_profile_held.rms) << " mm. Held-out block means against their noise: chi-square "
+     << fmt(d.fit_before.sys_held.chi2, 4) << " → " << fmt(d.fit_after.sys_held.chi2, 4) << " on " << d.fit_after.sys_held.blocks
+     << " blocks (noise alone: p = " << fmt(d.fit_before.sys_held.p_noise, 2) << " → " << fmt(d.fit_after.sys_held.p_noise, 2)
+     << ").\n";
+  if (!d.unexplained.force.regions.empty() || !d.unexplained.profile.regions.empty()) {
+    os << "\n## Located but unexplained\n\n"
+       << "These mismatches remain against the final model, and no candidate explains them (none is fitted to them: "
+       << "a candidate that only moves the model toward the recording is not an explanation):\n\n";
+    for (const Region& r : d.unexplained.force.regions)
+      os << "- The draft force is " << fmt(std::abs(r.relative_percent()), 3) << " % " << (r.mean_residual > 0 ? "higher" : "lower")
+         << " in the recording between x = " << fmt(r.from) << " and " << fmt(r.to) << " m (" << fmt(r.mean_residual, 4)
+         << " N, z = " << fmt(r.z) << ").\n";
+    for (const Region& r : d.unexplained.profile.regions)
+      os << "- The surface is " << fmt(std::abs(r.mean_residual_mm())) << " mm " << (r.mean_residual > 0 ? "higher" : "lower")
+         << " in the recording between y = " << fmt(r.from) << " and " << fmt(r.to) << " m (surface between z = "
+         << fmt(1e3 * r.z_min) << " and " << fmt(1e3 * r.z_max) << " mm; z = " << fmt(r.z) << ").\n";
+    os << "\nEvery candidate tried, and why it does not explain them: see the next section.\n";
+  }
+  os << "\n## Candidates not accepted\n\n";
   if (d.rejected.empty()) os << "None.\n";
   for (const RejectedEffect& r : d.rejected) os << "- `" << r.effect << "`: " << r.why << ".\n";
   os << "\n## Cost\n\n" << d.simulations << " simulations";

@@ -24,12 +24,28 @@
 //     the chi-square parabola at the optimum: sd = sqrt(2 / chi2''), inflated by
 //     sqrt(n / n_eff) for the autocorrelation of the force noise.
 //  5. ACCEPT when both hold: (a) the nested F test of current vs current + effect on the fit half
-//     (n_eff from the AR(1) noise, its point estimate of rho; locating uses the upper bound) gives p < alpha, and (b) on the HELD-OUT half, which the fit
-//     never saw, chi-square falls and the same F test gives p < alpha. Otherwise rejected with
-//     the numbers. Of the fitted candidates that pass, the one with the lowest fit-half chi-square
+//     (n_eff from the AR(1) noise, its point estimate of rho; locating uses the upper bound) gives
+//     p < alpha, and (b) on the HELD-OUT half, which the fit never saw, the SYSTEMATIC residual
+//     falls significantly: the held-out draft's block means (travel blocks cut into blocks of
+//     DiagnosisOptions::block_correlation_lengths correlation lengths of the noise, the upper
+//     bound of its correlation) and the held-out stations' averaged profile's block means (the
+//     same across the track), against their noise covariance, give systematic_fall_test's fall
+//     > 0 and p < alpha (diagnosis/systematic.hpp: z = w_base.d / |d| is standard normal when
+//     the effect explains nothing there, and the fall's p-value is exactly 1 - Phi(z)). The raw
+//     held-out chi-square and its F test are logged, never the criterion (a raw residual cannot
+//     fall below one realization's scatter). Otherwise rejected with the numbers. Of the fitted candidates that pass, the one with the lowest fit-half chi-square
 //     joins the current model (a passing runner-up is screened again next round, against the new
 //     model: collinear effects do not both get in); steps 2-5 repeat with the remaining
 //     candidates until a round accepts nothing.
+//  6. EXPLAINED OR NOT. When the loop stops, the mismatch located against the final model is
+//     what no candidate explains. An accepted effect whose change acts on such a region (the
+//     change's mean over the region at least act_z times the noise sd of that mean) moved the
+//     model toward the recording where the mismatch lies without explaining it: it is WITHDRAWN
+//     (the nearest candidate is never taken for an explanation), the model without it is
+//     simulated again and the mismatch located against it; repeated until no accepted effect
+//     acts on an unexplained region. Diagnosis::unexplained then holds where the mismatch is, its
+//     sign and size, and the report says in plain words that it is located but unexplained,
+//     with every candidate tried and why it failed.
 // Chi-square: sum over force samples of ((fx_rec - fx_sim)/sigma_f)^2 plus over profile points
 // of ((z_rec - z_sim)/sigma_p)^2, sigma_f and sigma_p the base residual's noise estimates
 // (force_residual_noise, profile_residual_noise), kept fixed through the loop.
@@ -41,6 +57,7 @@
 
 #include "diagnosis/recording.hpp"
 #include "diagnosis/residuals.hpp"
+#include "diagnosis/systematic.hpp"
 
 namespace diagnosis {
 
@@ -93,8 +110,10 @@ struct AcceptedEffect {
   EffectSetting setting;
   std::string describe, magnitude, unit;
   double value = 0, sd = 0;               // fitted magnitude and its standard uncertainty
-  double p_fit = 1, p_heldout = 1;        // nested F tests
+  double p_fit = 1;                       // nested F test on the fit half
+  double p_heldout = 1;                   // the held-out systematic residual's fall test (= heldout_fall.p_value)
   double chi2_before = 0, chi2_after = 0; // whole data
+  SystematicFallTest heldout_fall;        // the held-out systematic residual, before -> after (step 5b)
 };
 
 struct RejectedEffect {
@@ -103,10 +122,14 @@ struct RejectedEffect {
 };
 
 struct FitSummary {
-  double rms_fx = 0, rms_fz = 0;          // N
+  double rms_fx = 0, rms_fz = 0;          // N (raw: reported, never the criterion)
   double rms_profile = 0;                 // m
   double chi2 = 0;
   std::size_t n_force = 0, n_profile = 0;
+  // the systematic residual (diagnosis/systematic.hpp): draft (N) and station-averaged profile
+  // (m) block means net of their noise, over all the data and over the held-out half
+  SystematicResidual sys_fx, sys_profile, sys_fx_held, sys_profile_held;
+  SystematicResidual sys_held;            // held-out draft and profile pooled (chi2, blocks, p_noise)
 };
 
 struct DiagnosisOptions {
@@ -116,6 +139,9 @@ struct DiagnosisOptions {
   int fit_top = 2;                        // screened candidates fitted per round (the best fit wins)
   int max_rounds = 4;
   int travel_blocks = 4;                  // split_fit_heldout
+  double block_correlation_lengths = 4;   // systematic residual: block length in correlation lengths
+  double act_z = 2;                       // step 6: an effect acts on a region when its change's mean there
+                                          // is at least this many sd of that mean
   LocateOptions locate;
   // The base model on a bin of another seed (same case, same stations), or null. Given, the
   // force noise is estimated from the difference of the two realizations (estimate_noise_null,
@@ -155,6 +181,11 @@ struct Diagnosis {
   int simulations = 0;
   double seconds = 0;
   std::vector<std::string> log;           // one line per decision, for the report
+  // step 6: the mismatch located against the final model, which no candidate explains (empty:
+  // everything located was explained), and the effects withdrawn for it (also in `rejected`)
+  Located unexplained;
+  std::vector<std::string> withdrawn;
+  std::size_t block_force = 0, block_profile = 0;   // points per block of the systematic residual
   SimResult base, final_model;            // for the pictures
 };
 
@@ -164,6 +195,8 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
 // diagnosis.json (mismatches, accepted_effects, rejected_effects, fit_before, fit_after, costs)
 // and REPORT.md in plain words.
 std::string diagnosis_json(const Recording& rec, const Diagnosis& d);
+// One sentence: what was located, what explains it, what is located but unexplained.
+std::string diagnosis_verdict(const Diagnosis& d);
 std::string diagnosis_report_md(const Recording& rec, const Diagnosis& d);
 
 }  // namespace diagnosis

@@ -6,6 +6,7 @@ trench_add_test(test_diagnosis
     test_diagnose.cpp
     test_scalars.cpp
     test_candidates.cpp
+    test_systematic.cpp
   LIBS trench_diagnosis
   LABELS diagnosis)
 

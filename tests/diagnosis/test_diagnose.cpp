@@ -11,7 +11,10 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
+#include <set>
 
 using namespace diagnosis;
 
@@ -19,10 +22,16 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double base_draft(double x) { return 1000.0 + 120.0 * std::sin(2 * kPi * x / 0.5) + 60.0 * x; }
-double base_surface(double y, double ridge) {
+// dfac: the tool's depth over the stated one (1: as stated). The draft's level goes with the
+// depth squared (a passive earth force), its failure cycle's amplitude and length with the depth,
+// the trench bottom with the depth: a tool running shallower than the recording states is a
+// mismatch no candidate of the toy library describes.
+double base_draft(double x, double dfac = 1) {
+  return 1000.0 * dfac * dfac + 120.0 * dfac * std::sin(2 * kPi * x / (0.5 * dfac)) + 60.0 * x;
+}
+double base_surface(double y, double ridge, double dfac = 1) {
   const double ay = std::abs(y);
-  if (ay < 0.12) return -0.15;
+  if (ay < 0.12) return -0.15 * dfac;
   return ridge * std::exp(-std::pow((ay - 0.19) / 0.045, 2));
 }
 
@@ -35,8 +44,9 @@ double param(const EffectSetting& e, const std::string& k, double def) {
 SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
   SimResult r;
   double ridge = 0.05, uniform = 0, deep_factor = 1;
-  double px0 = 0, px1 = 0, pfac = 1;
+  double px0 = 0, px1 = 0, pfac = 1, dfac = 1;
   for (const auto& e : effects) {
+    if (e.name == "shallower_tool") dfac = param(e, "depth_factor", 1);   // never a candidate
     if (e.name == "adhesion") uniform += 40.0 * param(e, "gamma", 0);          // N per J/m^2
     if (e.name == "rolling") ridge *= param(e, "factor", 1);
     if (e.name == "hard_pan") deep_factor = param(e, "factor", 1);
@@ -51,7 +61,7 @@ SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
     if (e.name == "rolling") rolling_draft = 150.0 * (param(e, "factor", 1) - 1);
   for (int k = 0; k <= 1000; ++k) {
     const double x = 0.001 * k;
-    double f = base_draft(x);
+    double f = base_draft(x, dfac);
     f = 0.7 * f + 0.3 * f * deep_factor;          // the deep layer carries 30 % of the draft
     f += uniform + rolling_draft;
     if (x >= px0 && x <= px1) f *= pfac;
@@ -66,7 +76,7 @@ SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
     for (int k = -30; k <= 30; ++k) {
       const double y = 0.01 * k;
       p.y.push_back(y);
-      p.z.push_back(base_surface(y, ridge) + 0.2 * wiggle * 1e-5 * std::cos(2 * kPi * y / 0.13));
+      p.z.push_back(base_surface(y, ridge, dfac) + 0.2 * wiggle * 1e-5 * std::cos(2 * kPi * y / 0.13));
     }
     r.profiles.push_back(p);
   }
@@ -140,6 +150,44 @@ TEST_CASE("diagnose: no effect hidden -> nothing accepted", "[diagnosis][diagnos
     INFO(diagnosis_report_md(rec, d));
     CHECK(d.accepted.empty());
     CHECK(d.simulations == sims);
+    // noise alone: the held-out block means are consistent with their noise
+    CHECK(d.fit_before.sys_held.p_noise > 0.01);
+  }
+}
+
+TEST_CASE("diagnose: a mismatch outside the library is located and reported unexplained, nothing fitted to it",
+          "[diagnosis][diagnose]") {
+  // the tool ran 15 % shallower than the recording states: the draft level falls by 28 %, its
+  // failure cycle shortens, the trench bottom rises by 22 mm. No candidate changes the cycle's
+  // length or the trench bottom; a weaker deep layer (hard_pan < 1) or a weak patch would move
+  // the draft toward the recording, and must not be taken for the explanation.
+  for (std::uint64_t seed : {41u, 42u, 43u}) {
+    const std::vector<EffectSetting> hidden = {{"shallower_tool", {{"depth_factor", 0.85}}}};
+    const Recording rec = record(hidden, seed);
+    Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+    const Diagnosis d = diagnose(rec, sim, candidates());
+    const std::string md = diagnosis_report_md(rec, d);
+    INFO(md);
+    if (std::getenv("DIAG_PRINT")) std::printf("%s\n", md.c_str());
+    CHECK(!d.located_base.force.regions.empty());
+    CHECK(!d.located_base.profile.regions.empty());
+    CHECK(d.accepted.empty());
+    // located, and said to be unexplained: where, sign and size, each candidate and why
+    REQUIRE(!d.unexplained.force.regions.empty());
+    CHECK(!d.unexplained.profile.regions.empty());
+    CHECK_THAT(md, Catch::Contains("## Located but unexplained"));
+    CHECK_THAT(diagnosis_verdict(d), Catch::Contains("located but unexplained"));
+    CHECK_THAT(diagnosis_verdict(d), Catch::Contains("nothing is accepted"));
+    bool trench_bottom = false;
+    for (const Region& r : d.unexplained.profile.regions)
+      trench_bottom = trench_bottom || (r.mean_residual > 0.01 && r.from < 0 && r.to > 0);   // higher in the recording
+    CHECK(trench_bottom);
+    CHECK_THAT(md, Catch::Contains("mm higher in the recording between y ="));
+    std::set<std::string> tried;
+    for (const auto& r : d.rejected) tried.insert(r.effect);
+    CHECK(tried == std::set<std::string>{"adhesion", "rolling", "hard_pan", "patch"});
+    const std::string js = diagnosis_json(rec, d);
+    CHECK_THAT(js, Catch::Contains("\"unexplained_mismatches\""));
   }
 }
 
@@ -157,6 +205,11 @@ TEST_CASE("diagnose: a hidden along-track patch is located, named and fitted", "
   CHECK(std::abs(a.setting.params.at("x0") - 0.45) < 0.01);
   CHECK(std::abs(a.setting.params.at("x1") - 0.6) < 0.01);
   CHECK(d.fit_after.rms_fx < 0.5 * d.fit_before.rms_fx);
+  // the criterion: the held-out systematic residual at most half the base's
+  CHECK(d.fit_after.sys_fx_held.rms <= 0.5 * d.fit_before.sys_fx_held.rms);
+  CHECK(d.accepted[0].heldout_fall.p_value < 0.01);
+  CHECK(d.unexplained.force.regions.empty());
+  CHECK(d.withdrawn.empty());
   REQUIRE(!d.located_base.force.regions.empty());
   const std::string js = diagnosis_json(rec, d);
   CHECK(js.find("\"accepted_effects\"") != std::string::npos);
@@ -176,6 +229,10 @@ TEST_CASE("diagnose: two hidden effects at once", "[diagnosis][diagnose]") {
   }
   CHECK(d.fit_after.rms_fx < 0.5 * d.fit_before.rms_fx);
   CHECK(d.fit_after.rms_profile < 0.5 * d.fit_before.rms_profile);
+  CHECK(d.fit_after.sys_fx_held.rms <= 0.5 * d.fit_before.sys_fx_held.rms);
+  CHECK(d.fit_after.sys_profile_held.rms <= 0.5 * d.fit_before.sys_profile_held.rms);
+  CHECK(d.unexplained.force.regions.empty());
+  CHECK(d.unexplained.profile.regions.empty());
 }
 
 TEST_CASE("diagnose: adhesion alone, and the report says it in words", "[diagnosis][diagnose]") {
@@ -187,6 +244,9 @@ TEST_CASE("diagnose: adhesion alone, and the report says it in words", "[diagnos
   INFO(md);
   REQUIRE(names(d) == std::vector<std::string>{"adhesion"});
   CHECK(std::abs(d.accepted[0].value - 3.0) <= 0.25 * 3.0);
+  CHECK(d.fit_after.sys_fx_held.rms <= 0.5 * d.fit_before.sys_fx_held.rms);
+  CHECK_THAT(md, Catch::Contains("Systematic residual"));
+  CHECK_THAT(diagnosis_json(rec, d), Catch::Contains("\"heldout_systematic_draft_N\""));
   CHECK(md.find("soil-tool adhesion") != std::string::npos);
   CHECK(md.find("simulations in") != std::string::npos);
 }
