@@ -806,7 +806,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
     }
     const Outcome* win = nullptr;
     for (const Outcome& o : outcomes)
-      if (o.pass && (!win || o.fit_chi2 < win->fit_chi2)) win = &o;
+      if (o.pass && (!win || o.A.heldout_fall.chi2_model < win->A.heldout_fall.chi2_model)) win = &o;
     bool accepted_any = false;
     for (const Outcome& o : outcomes) {
       if (&o == win) continue;
@@ -817,7 +817,7 @@ Diagnosis diagnose(const Recording& rec, const Simulator& simulate, const std::v
       // a passing runner-up stays in the pool: it is screened again against the new model
     }
     if (win) {
-      D.log.push_back("accept " + win->s->c->effect + " (lowest fit-half chi2 of the " + std::to_string(outcomes.size()) +
+      D.log.push_back("accept " + win->s->c->effect + " (lowest held-out systematic chi2 of the " + std::to_string(outcomes.size()) +
                       " fitted)");
       D.accepted.push_back(win->A);
       changes.push_back({win->change_fx, win->change_z});

@@ -33,8 +33,9 @@
 //     > 0 and p < alpha (diagnosis/systematic.hpp: z = w_base.d / |d| is standard normal when
 //     the effect explains nothing there, and the fall's p-value is exactly 1 - Phi(z)). The raw
 //     held-out chi-square and its F test are logged, never the criterion (a raw residual cannot
-//     fall below one realization's scatter). Otherwise rejected with the numbers. Of the fitted candidates that pass, the one with the lowest fit-half chi-square
-//     joins the current model (a passing runner-up is screened again next round, against the new
+//     fall below one realization's scatter). Otherwise rejected with the numbers. Of the fitted
+//     candidates that pass, the one with the lowest held-out systematic chi-square (the fit
+//     half's chi-square would favour the one that fits its noise best) joins the current model (a passing runner-up is screened again next round, against the new
 //     model: collinear effects do not both get in); steps 2-5 repeat with the remaining
 //     candidates until a round accepts nothing.
 //  6. EXPLAINED OR NOT. When the loop stops, the mismatch located against the final model is

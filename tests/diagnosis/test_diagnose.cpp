@@ -14,7 +14,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <map>
 #include <set>
+#include <sstream>
 
 using namespace diagnosis;
 
@@ -113,17 +115,21 @@ Recording record(const std::vector<EffectSetting>& hidden, std::uint64_t seed, d
   return rec;
 }
 
-std::vector<CandidateSpec> candidates() {
+// like_library: the patch is rejected when its located region covers 90 % of the data zone or
+// more, as the registered patch candidate does (diagnosis/effects/patch.cpp); otherwise a patch
+// over the whole zone is a uniform draft factor, the same model as the toy's hard pan.
+std::vector<CandidateSpec> candidates(bool like_library = false) {
   std::vector<CandidateSpec> c(4);
   c[0] = {"adhesion", "soil-tool adhesion", "gamma", "J/m^2", 0, 2, 0, 20, {}, {}, {}};
   c[1] = {"rolling", "higher rolling resistance", "factor", "-", 1, 1.5, 0.3, 4, {}, {}, {}};
   c[2] = {"hard_pan", "a hard pan in the deep layer", "factor", "-", 1, 2, 0.2, 6, {}, {}, {}};
   c[3] = {"patch", "an along-track patch", "factor", "-", 1, 1.3, 0.3, 3, {}, {}, {}};
-  c[3].place = [](const Located& L, std::map<std::string, double>& fixed, double& probe) {
+  c[3].place = [like_library](const Located& L, std::map<std::string, double>& fixed, double& probe) {
     const Region* best = nullptr;
     for (const Region& r : L.force.regions)
       if (!best || std::abs(r.z) > std::abs(best->z)) best = &r;
     if (!best) return std::string("no draft region located");
+    if (like_library && best->to - best->from >= 0.9 * 0.6) return std::string("the draft differs over the whole data zone");
     fixed["x0"] = best->from;
     fixed["x1"] = best->to;
     probe = best->mean_residual > 0 ? 1.3 : 0.7;
@@ -352,4 +358,107 @@ TEST_CASE("diagnose: ensemble mode takes the noise from the members' spread and 
     REQUIRE(names(d) == std::vector<std::string>{"patch"});
     CHECK(std::abs(d.accepted[0].value - 1.25) <= 0.25 * 0.25);
   }
+}
+
+namespace {
+// One toy recording diagnosed: is exactly `truth` accepted, its magnitude within 25 % of its
+// distance from neutral?
+struct Outcome {
+  bool right = false, any = false, unexplained = false;
+};
+Outcome diagnose_toy(const std::vector<EffectSetting>& hidden, std::uint64_t seed, const std::string& truth = "",
+                     const std::string& magnitude = "", double value = 0, double none = 0) {
+  const Recording rec = record(hidden, seed);
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+  const Diagnosis d = diagnose(rec, sim, candidates(true));
+  if (std::getenv("DIAG_PRINT_TOY")) std::printf("%s\n", diagnosis_report_md(rec, d).c_str());
+  Outcome o;
+  o.any = !d.accepted.empty();
+  o.unexplained = !d.unexplained.force.regions.empty() || !d.unexplained.profile.regions.empty();
+  if (d.accepted.size() == 1 && d.accepted[0].setting.name == truth)
+    o.right = std::abs(d.accepted[0].setting.params.at(magnitude) - value) <= 0.25 * std::abs(value - none);
+  return o;
+}
+
+struct PowerRow {
+  std::string effect, magnitude;
+  double none;
+  std::vector<double> values;
+  std::map<std::string, double> fixed;
+};
+
+// The toy power curve: for each toy effect, the share of `seeds` recordings in which exactly it is
+// found within 25 % at each magnitude, the smallest magnitude found 9 times in 10 (NaN: none on the
+// grid), and the false discoveries on `nulls` recordings without an effect.
+std::string toy_power_curve(int seeds, int nulls) {
+  const std::vector<PowerRow> rows = {
+      {"adhesion", "gamma", 0, {0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0}, {}},
+      {"rolling", "factor", 1, {1.02, 1.05, 1.1, 1.2, 1.3, 1.5, 2.0}, {}},
+      {"hard_pan", "factor", 1, {1.02, 1.05, 1.1, 1.2, 1.5, 2.0}, {}},
+      {"patch", "factor", 1, {1.02, 1.05, 1.1, 1.15, 1.25, 1.5}, {{"x0", 0.45}, {"x1", 0.6}}},
+  };
+  std::ostringstream os;
+  os << "| toy effect | magnitude: found (of " << seeds << ") | smallest found >= 9 in 10 |\n|---|---|---|\n";
+  for (const PowerRow& r : rows) {
+    os << "| " << r.effect << " (" << r.magnitude << ") | ";
+    double smallest = NAN;
+    for (double v : r.values) {
+      int found = 0;
+      for (int s = 0; s < seeds; ++s) {
+        EffectSetting e{r.effect, r.fixed};
+        e.params[r.magnitude] = v;
+        found += diagnose_toy({e}, 5000 + 97 * static_cast<std::uint64_t>(s), r.effect, r.magnitude, v, r.none).right ? 1 : 0;
+      }
+      os << v << ": " << found << "; ";
+      if (std::isnan(smallest) && 10 * found >= 9 * seeds) smallest = v;
+    }
+    os << "| " << smallest << " |\n";
+  }
+  int any = 0, unexplained = 0;
+  for (int s = 0; s < nulls; ++s) {
+    const Outcome o = diagnose_toy({}, 90000 + static_cast<std::uint64_t>(s));
+    any += o.any ? 1 : 0;
+    unexplained += o.unexplained ? 1 : 0;
+  }
+  os << "\nNo-effect recordings: " << any << " of " << nulls << " accepted an effect (false discoveries); " << unexplained
+     << " of " << nulls << " reported a located but unexplained mismatch (false locations).\n";
+  return os.str();
+}
+}  // namespace
+
+// Reduced (CI): the two ends of the power curve. A magnitude of each effect that the full curve
+// (tests/diagnosis/toy_power_curve.md) finds 10 times in 10 is found in all of 5 other
+// recordings, and 40 no-effect recordings accept nothing.
+TEST_CASE("diagnose: toy power, reduced: clear effects found, nulls accept nothing", "[diagnosis][diagnose][power]") {
+  const std::vector<std::pair<EffectSetting, std::pair<std::string, double>>> clear = {
+      {{"adhesion", {{"gamma", 3.0}}}, {"gamma", 0}},
+      {{"rolling", {{"factor", 1.5}}}, {"factor", 1}},
+      {{"hard_pan", {{"factor", 2.0}}}, {"factor", 1}},
+      {{"patch", {{"x0", 0.45}, {"x1", 0.6}, {"factor", 1.25}}}, {"factor", 1}},
+  };
+  for (const auto& [e, m] : clear)
+    for (std::uint64_t s = 0; s < 5; ++s) {
+      INFO(e.name << " seed " << s);
+      CHECK(diagnose_toy({e}, 7000 + s, e.name, m.first, e.params.at(m.first), m.second).right);
+    }
+  int any = 0;
+  for (std::uint64_t s = 0; s < 40; ++s) any += diagnose_toy({}, 80000 + s).any ? 1 : 0;
+  CHECK(any == 0);
+}
+
+// The full toy power curve and false-discovery rate (hidden: `test_diagnosis "[.power_curve]"`,
+// about a minute; DIAG_POWER_OUT=FILE writes the table there, else it is printed). It is a
+// property of the TOY model (tests/diagnosis/test_diagnose.cpp: 1000 N draft, 30 N AR(1) noise
+// of rho 0.5, 0.6 m data zone of 600 samples, 4 stations), not of a DEM trench.
+TEST_CASE("diagnose: toy power curve and false discoveries", "[.power_curve]") {
+  const std::string t = toy_power_curve(10, 500);
+  if (const char* f = std::getenv("DIAG_POWER_OUT")) {
+    std::FILE* o = std::fopen(f, "w");
+    REQUIRE(o);
+    std::fputs(t.c_str(), o);
+    std::fclose(o);
+  } else {
+    std::fputs(t.c_str(), stdout);
+  }
+  SUCCEED();
 }
