@@ -8,6 +8,7 @@
 // real effects do to a DEM trench is tested with the effects themselves; this checks the
 // statistics and the decisions.
 #include "diagnosis/diagnose.hpp"
+#include "diagnosis/candidates.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -461,4 +462,45 @@ TEST_CASE("diagnose: toy power curve and false discoveries", "[.power_curve]") {
     std::fputs(t.c_str(), stdout);
   }
   SUCCEED();
+}
+
+// The registered candidates (default_candidates: each effect's own spec from its file) driving the
+// loop on the toy: the toy reads the registry's names and magnitudes (adhesion surface_energy as
+// the toy's gamma, hard_pan strength_factor as its deep-layer factor, rolling_resistance factor,
+// patch strength_factor over x0..x1); stratification, bond_spread and recorded_speed do nothing
+// in the toy and must be rejected.
+TEST_CASE("diagnose: the registry's candidates on the toy", "[diagnosis][diagnose]") {
+  auto translate = [](const std::vector<EffectSetting>& in) {
+    std::vector<EffectSetting> out;
+    for (const EffectSetting& e : in) {
+      if (e.name == "adhesion") out.push_back({"adhesion", {{"gamma", e.params.at("surface_energy")}}});
+      if (e.name == "hard_pan") out.push_back({"hard_pan", {{"factor", e.params.at("strength_factor")}}});
+      if (e.name == "rolling_resistance") out.push_back({"rolling", {{"factor", e.params.at("factor")}}});
+      if (e.name == "patch")
+        out.push_back({"patch", {{"x0", e.params.at("x0")}, {"x1", e.params.at("x1")}, {"factor", e.params.at("strength_factor")}}});
+    }
+    return out;
+  };
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(translate(e)); };
+  CandidateOptions copt;
+  copt.layer_bottoms = {0.06, 0.12, 0.6};
+  SECTION("adhesion hidden") {
+    const Recording rec = record({{"adhesion", {{"gamma", 3.0}}}}, 51);
+    const Diagnosis d = diagnose(rec, sim, default_candidates(rec, copt));
+    INFO(diagnosis_report_md(rec, d));
+    REQUIRE(names(d) == std::vector<std::string>{"adhesion"});
+    CHECK(std::abs(d.accepted[0].value - 3.0) <= 0.25 * 3.0);
+    std::set<std::string> rejected;
+    for (const auto& r : d.rejected) rejected.insert(r.effect);
+    CHECK(rejected.count("stratification") == 1);
+    CHECK(rejected.count("recorded_speed") == 1);   // no speed column
+  }
+  SECTION("nothing hidden") {
+    for (std::uint64_t seed : {52u, 53u}) {
+      const Recording rec = record({}, seed);
+      const Diagnosis d = diagnose(rec, sim, default_candidates(rec, copt));
+      INFO(diagnosis_report_md(rec, d));
+      CHECK(d.accepted.empty());
+    }
+  }
 }
