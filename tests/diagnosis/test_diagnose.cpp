@@ -4,7 +4,9 @@
 // increase proportional to a depth weight). Recordings are the toy with hidden effects plus AR(1)
 // force noise, white profile noise and a small deterministic "other bin" wiggle the model does
 // not have. The loop must name the hidden effects and no others, fit their magnitudes within
-// 25 %, halve the residual RMS, and accept nothing on recordings without an effect. What the
+// 25 %, halve the held-out systematic residual (and, on this toy, the raw RMS too), accept
+// nothing on recordings without an effect, and report a mismatch outside the library (a tool
+// running shallower than stated) as located but unexplained, fitting nothing to it. What the
 // real effects do to a DEM trench is tested with the effects themselves; this checks the
 // statistics and the decisions.
 #include "diagnosis/diagnose.hpp"
