@@ -5,7 +5,9 @@
 // Checked for each recording, as the issue asks:
 //   - the accepted effects are exactly the hidden ones (none for the no-effect recordings);
 //   - each fitted magnitude is within 25 % of the truth;
-//   - the draft and the profile residual RMS fall by at least half.
+//   - the held-out systematic residual (diagnosis/systematic.hpp) falls by at least half, for the
+//     draft and for the profile where the base's exceeds the noise of a block mean (issue #21;
+//     the raw RMS is printed, not checked).
 // Every check is reported (DIAG_PRINT=1 prints the numbers). The full set is labelled
 // `validation` (target test_diagnosis_concealed_validation, about 1 to 6 minutes a recording on
 // one core); the CI-scale target runs one no-effect recording. TRENCH_CONCEALED_ENSEMBLE=K runs
@@ -113,10 +115,20 @@ void check_concealed(const std::string& nn, const std::vector<std::string>& only
     INFO(n << ": fitted " << v << ", truth " << truth_value[n]);
     CHECK(std::abs(v - truth_value[n]) <= 0.25 * std::abs(truth_value[n]));
   }
-  if (!hidden.empty()) {
-    CHECK(f1 <= 0.5 * f0);
-    CHECK(p1 <= 0.5 * p0);
-  }
+  // the criterion (issue #21): the held-out systematic residual at most half the base's, for the
+  // draft and for the profile wherever the base's exceeds the noise of a block mean (a hard pan
+  // leaves the profile alone: nothing systematic there to halve); the raw RMS is printed above,
+  // never checked (it cannot fall below one realization's scatter)
+  if (!hidden.empty())
+    for (const char* k : {"heldout_systematic_draft_N", "heldout_systematic_profile_mm"}) {
+      const json& b = dj.at("fit_before").at(k);
+      const json& a = dj.at("fit_after").at(k);
+      const double s0 = b.at("systematic"), s1 = a.at("systematic"), noise = b.at("noise_block_rms");
+      print("rec_" + nn + ": " + k + " " + std::to_string(s0) + " -> " + std::to_string(s1) + " (block noise " +
+            std::to_string(noise) + ")");
+      INFO(k << ": " << s0 << " -> " << s1 << " (noise of a block mean " << noise << ")");
+      if (s0 > noise) CHECK(s1 <= 0.5 * s0);
+    }
 }
 
 }  // namespace
