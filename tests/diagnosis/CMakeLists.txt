@@ -5,6 +5,8 @@ trench_add_test(test_diagnosis
     test_effects.cpp
     test_diagnose.cpp
     test_scalars.cpp
+    test_candidates.cpp
+    test_systematic.cpp
   LIBS trench_diagnosis
   LABELS diagnosis)
 

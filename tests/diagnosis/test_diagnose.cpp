@@ -4,14 +4,22 @@
 // increase proportional to a depth weight). Recordings are the toy with hidden effects plus AR(1)
 // force noise, white profile noise and a small deterministic "other bin" wiggle the model does
 // not have. The loop must name the hidden effects and no others, fit their magnitudes within
-// 25 %, halve the residual RMS, and accept nothing on recordings without an effect. What the
+// 25 %, halve the held-out systematic residual (and, on this toy, the raw RMS too), accept
+// nothing on recordings without an effect, and report a mismatch outside the library (a tool
+// running shallower than stated) as located but unexplained, fitting nothing to it. What the
 // real effects do to a DEM trench is tested with the effects themselves; this checks the
 // statistics and the decisions.
 #include "diagnosis/diagnose.hpp"
+#include "diagnosis/candidates.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
+#include <map>
+#include <set>
+#include <sstream>
 
 using namespace diagnosis;
 
@@ -19,10 +27,16 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double base_draft(double x) { return 1000.0 + 120.0 * std::sin(2 * kPi * x / 0.5) + 60.0 * x; }
-double base_surface(double y, double ridge) {
+// dfac: the tool's depth over the stated one (1: as stated). The draft's level goes with the
+// depth squared (a passive earth force), its failure cycle's amplitude and length with the depth,
+// the trench bottom with the depth: a tool running shallower than the recording states is a
+// mismatch no candidate of the toy library describes.
+double base_draft(double x, double dfac = 1) {
+  return 1000.0 * dfac * dfac + 120.0 * dfac * std::sin(2 * kPi * x / (0.5 * dfac)) + 60.0 * x;
+}
+double base_surface(double y, double ridge, double dfac = 1) {
   const double ay = std::abs(y);
-  if (ay < 0.12) return -0.15;
+  if (ay < 0.12) return -0.15 * dfac;
   return ridge * std::exp(-std::pow((ay - 0.19) / 0.045, 2));
 }
 
@@ -35,8 +49,9 @@ double param(const EffectSetting& e, const std::string& k, double def) {
 SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
   SimResult r;
   double ridge = 0.05, uniform = 0, deep_factor = 1;
-  double px0 = 0, px1 = 0, pfac = 1;
+  double px0 = 0, px1 = 0, pfac = 1, dfac = 1;
   for (const auto& e : effects) {
+    if (e.name == "shallower_tool") dfac = param(e, "depth_factor", 1);   // never a candidate
     if (e.name == "adhesion") uniform += 40.0 * param(e, "gamma", 0);          // N per J/m^2
     if (e.name == "rolling") ridge *= param(e, "factor", 1);
     if (e.name == "hard_pan") deep_factor = param(e, "factor", 1);
@@ -51,7 +66,7 @@ SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
     if (e.name == "rolling") rolling_draft = 150.0 * (param(e, "factor", 1) - 1);
   for (int k = 0; k <= 1000; ++k) {
     const double x = 0.001 * k;
-    double f = base_draft(x);
+    double f = base_draft(x, dfac);
     f = 0.7 * f + 0.3 * f * deep_factor;          // the deep layer carries 30 % of the draft
     f += uniform + rolling_draft;
     if (x >= px0 && x <= px1) f *= pfac;
@@ -66,7 +81,7 @@ SimResult toy(const std::vector<EffectSetting>& effects, double wiggle = 0) {
     for (int k = -30; k <= 30; ++k) {
       const double y = 0.01 * k;
       p.y.push_back(y);
-      p.z.push_back(base_surface(y, ridge) + 0.2 * wiggle * 1e-5 * std::cos(2 * kPi * y / 0.13));
+      p.z.push_back(base_surface(y, ridge, dfac) + 0.2 * wiggle * 1e-5 * std::cos(2 * kPi * y / 0.13));
     }
     r.profiles.push_back(p);
   }
@@ -103,17 +118,21 @@ Recording record(const std::vector<EffectSetting>& hidden, std::uint64_t seed, d
   return rec;
 }
 
-std::vector<CandidateSpec> candidates() {
+// like_library: the patch is rejected when its located region covers 90 % of the data zone or
+// more, as the registered patch candidate does (diagnosis/effects/patch.cpp); otherwise a patch
+// over the whole zone is a uniform draft factor, the same model as the toy's hard pan.
+std::vector<CandidateSpec> candidates(bool like_library = false) {
   std::vector<CandidateSpec> c(4);
   c[0] = {"adhesion", "soil-tool adhesion", "gamma", "J/m^2", 0, 2, 0, 20, {}, {}, {}};
   c[1] = {"rolling", "higher rolling resistance", "factor", "-", 1, 1.5, 0.3, 4, {}, {}, {}};
   c[2] = {"hard_pan", "a hard pan in the deep layer", "factor", "-", 1, 2, 0.2, 6, {}, {}, {}};
   c[3] = {"patch", "an along-track patch", "factor", "-", 1, 1.3, 0.3, 3, {}, {}, {}};
-  c[3].place = [](const Located& L, std::map<std::string, double>& fixed, double& probe) {
+  c[3].place = [like_library](const Located& L, std::map<std::string, double>& fixed, double& probe) {
     const Region* best = nullptr;
     for (const Region& r : L.force.regions)
       if (!best || std::abs(r.z) > std::abs(best->z)) best = &r;
     if (!best) return std::string("no draft region located");
+    if (like_library && best->to - best->from >= 0.9 * 0.6) return std::string("the draft differs over the whole data zone");
     fixed["x0"] = best->from;
     fixed["x1"] = best->to;
     probe = best->mean_residual > 0 ? 1.3 : 0.7;
@@ -140,6 +159,44 @@ TEST_CASE("diagnose: no effect hidden -> nothing accepted", "[diagnosis][diagnos
     INFO(diagnosis_report_md(rec, d));
     CHECK(d.accepted.empty());
     CHECK(d.simulations == sims);
+    // noise alone: the held-out block means are consistent with their noise
+    CHECK(d.fit_before.sys_held.p_noise > 0.01);
+  }
+}
+
+TEST_CASE("diagnose: a mismatch outside the library is located and reported unexplained, nothing fitted to it",
+          "[diagnosis][diagnose]") {
+  // the tool ran 15 % shallower than the recording states: the draft level falls by 28 %, its
+  // failure cycle shortens, the trench bottom rises by 22 mm. No candidate changes the cycle's
+  // length or the trench bottom; a weaker deep layer (hard_pan < 1) or a weak patch would move
+  // the draft toward the recording, and must not be taken for the explanation.
+  for (std::uint64_t seed : {41u, 42u, 43u}) {
+    const std::vector<EffectSetting> hidden = {{"shallower_tool", {{"depth_factor", 0.85}}}};
+    const Recording rec = record(hidden, seed);
+    Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+    const Diagnosis d = diagnose(rec, sim, candidates());
+    const std::string md = diagnosis_report_md(rec, d);
+    INFO(md);
+    if (std::getenv("DIAG_PRINT")) std::printf("%s\n", md.c_str());
+    CHECK(!d.located_base.force.regions.empty());
+    CHECK(!d.located_base.profile.regions.empty());
+    CHECK(d.accepted.empty());
+    // located, and said to be unexplained: where, sign and size, each candidate and why
+    REQUIRE(!d.unexplained.force.regions.empty());
+    CHECK(!d.unexplained.profile.regions.empty());
+    CHECK_THAT(md, Catch::Contains("## Located but unexplained"));
+    CHECK_THAT(diagnosis_verdict(d), Catch::Contains("located but unexplained"));
+    CHECK_THAT(diagnosis_verdict(d), Catch::Contains("nothing is accepted"));
+    bool trench_bottom = false;
+    for (const Region& r : d.unexplained.profile.regions)
+      trench_bottom = trench_bottom || (r.mean_residual > 0.01 && r.from < 0 && r.to > 0);   // higher in the recording
+    CHECK(trench_bottom);
+    CHECK_THAT(md, Catch::Contains("mm higher in the recording between y ="));
+    std::set<std::string> tried;
+    for (const auto& r : d.rejected) tried.insert(r.effect);
+    CHECK(tried == std::set<std::string>{"adhesion", "rolling", "hard_pan", "patch"});
+    const std::string js = diagnosis_json(rec, d);
+    CHECK_THAT(js, Catch::Contains("\"unexplained_mismatches\""));
   }
 }
 
@@ -157,6 +214,11 @@ TEST_CASE("diagnose: a hidden along-track patch is located, named and fitted", "
   CHECK(std::abs(a.setting.params.at("x0") - 0.45) < 0.01);
   CHECK(std::abs(a.setting.params.at("x1") - 0.6) < 0.01);
   CHECK(d.fit_after.rms_fx < 0.5 * d.fit_before.rms_fx);
+  // the criterion: the held-out systematic residual at most half the base's
+  CHECK(d.fit_after.sys_fx_held.rms <= 0.5 * d.fit_before.sys_fx_held.rms);
+  CHECK(d.accepted[0].heldout_fall.p_value < 0.01);
+  CHECK(d.unexplained.force.regions.empty());
+  CHECK(d.withdrawn.empty());
   REQUIRE(!d.located_base.force.regions.empty());
   const std::string js = diagnosis_json(rec, d);
   CHECK(js.find("\"accepted_effects\"") != std::string::npos);
@@ -176,6 +238,10 @@ TEST_CASE("diagnose: two hidden effects at once", "[diagnosis][diagnose]") {
   }
   CHECK(d.fit_after.rms_fx < 0.5 * d.fit_before.rms_fx);
   CHECK(d.fit_after.rms_profile < 0.5 * d.fit_before.rms_profile);
+  CHECK(d.fit_after.sys_fx_held.rms <= 0.5 * d.fit_before.sys_fx_held.rms);
+  CHECK(d.fit_after.sys_profile_held.rms <= 0.5 * d.fit_before.sys_profile_held.rms);
+  CHECK(d.unexplained.force.regions.empty());
+  CHECK(d.unexplained.profile.regions.empty());
 }
 
 TEST_CASE("diagnose: adhesion alone, and the report says it in words", "[diagnosis][diagnose]") {
@@ -187,6 +253,9 @@ TEST_CASE("diagnose: adhesion alone, and the report says it in words", "[diagnos
   INFO(md);
   REQUIRE(names(d) == std::vector<std::string>{"adhesion"});
   CHECK(std::abs(d.accepted[0].value - 3.0) <= 0.25 * 3.0);
+  CHECK(d.fit_after.sys_fx_held.rms <= 0.5 * d.fit_before.sys_fx_held.rms);
+  CHECK_THAT(md, Catch::Contains("Systematic residual"));
+  CHECK_THAT(diagnosis_json(rec, d), Catch::Contains("\"heldout_systematic_draft_N\""));
   CHECK(md.find("soil-tool adhesion") != std::string::npos);
   CHECK(md.find("simulations in") != std::string::npos);
 }
@@ -291,5 +360,149 @@ TEST_CASE("diagnose: ensemble mode takes the noise from the members' spread and 
     INFO(diagnosis_report_md(rec, d));
     REQUIRE(names(d) == std::vector<std::string>{"patch"});
     CHECK(std::abs(d.accepted[0].value - 1.25) <= 0.25 * 0.25);
+  }
+}
+
+namespace {
+// One toy recording diagnosed: is exactly `truth` accepted, its magnitude within 25 % of its
+// distance from neutral?
+struct Outcome {
+  bool right = false, any = false, unexplained = false;
+};
+Outcome diagnose_toy(const std::vector<EffectSetting>& hidden, std::uint64_t seed, const std::string& truth = "",
+                     const std::string& magnitude = "", double value = 0, double none = 0) {
+  const Recording rec = record(hidden, seed);
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(e); };
+  const Diagnosis d = diagnose(rec, sim, candidates(true));
+  if (std::getenv("DIAG_PRINT_TOY")) std::printf("%s\n", diagnosis_report_md(rec, d).c_str());
+  Outcome o;
+  o.any = !d.accepted.empty();
+  o.unexplained = !d.unexplained.force.regions.empty() || !d.unexplained.profile.regions.empty();
+  if (d.accepted.size() == 1 && d.accepted[0].setting.name == truth)
+    o.right = std::abs(d.accepted[0].setting.params.at(magnitude) - value) <= 0.25 * std::abs(value - none);
+  return o;
+}
+
+struct PowerRow {
+  std::string effect, magnitude;
+  double none;
+  std::vector<double> values;
+  std::map<std::string, double> fixed;
+};
+
+// The toy power curve: for each toy effect, the share of `seeds` recordings in which exactly it is
+// found within 25 % at each magnitude, the smallest magnitude found 9 times in 10 (NaN: none on the
+// grid), and the false discoveries on `nulls` recordings without an effect.
+std::string toy_power_curve(int seeds, int nulls) {
+  const std::vector<PowerRow> rows = {
+      {"adhesion", "gamma", 0, {0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0}, {}},
+      {"rolling", "factor", 1, {1.02, 1.05, 1.1, 1.2, 1.3, 1.5, 2.0}, {}},
+      {"hard_pan", "factor", 1, {1.02, 1.05, 1.1, 1.2, 1.5, 2.0}, {}},
+      {"patch", "factor", 1, {1.02, 1.05, 1.1, 1.15, 1.25, 1.5}, {{"x0", 0.45}, {"x1", 0.6}}},
+  };
+  std::ostringstream os;
+  os << "| toy effect | magnitude: found (of " << seeds << ") | smallest found >= 9 in 10 |\n|---|---|---|\n";
+  for (const PowerRow& r : rows) {
+    os << "| " << r.effect << " (" << r.magnitude << ") | ";
+    double smallest = NAN;
+    for (double v : r.values) {
+      int found = 0;
+      for (int s = 0; s < seeds; ++s) {
+        EffectSetting e{r.effect, r.fixed};
+        e.params[r.magnitude] = v;
+        found += diagnose_toy({e}, 5000 + 97 * static_cast<std::uint64_t>(s), r.effect, r.magnitude, v, r.none).right ? 1 : 0;
+      }
+      os << v << ": " << found << "; ";
+      if (std::isnan(smallest) && 10 * found >= 9 * seeds) smallest = v;
+    }
+    os << "| " << smallest << " |\n";
+  }
+  int any = 0, unexplained = 0;
+  for (int s = 0; s < nulls; ++s) {
+    const Outcome o = diagnose_toy({}, 90000 + static_cast<std::uint64_t>(s));
+    any += o.any ? 1 : 0;
+    unexplained += o.unexplained ? 1 : 0;
+  }
+  os << "\nNo-effect recordings: " << any << " of " << nulls << " accepted an effect (false discoveries); " << unexplained
+     << " of " << nulls << " reported a located but unexplained mismatch (false locations).\n";
+  return os.str();
+}
+}  // namespace
+
+// Reduced (CI): the two ends of the power curve. A magnitude of each effect that the full curve
+// (tests/diagnosis/toy_power_curve.md) finds 10 times in 10 is found in all of 5 other
+// recordings, and 40 no-effect recordings accept nothing.
+TEST_CASE("diagnose: toy power, reduced: clear effects found, nulls accept nothing", "[diagnosis][diagnose][power]") {
+  const std::vector<std::pair<EffectSetting, std::pair<std::string, double>>> clear = {
+      {{"adhesion", {{"gamma", 3.0}}}, {"gamma", 0}},
+      {{"rolling", {{"factor", 1.5}}}, {"factor", 1}},
+      {{"hard_pan", {{"factor", 2.0}}}, {"factor", 1}},
+      {{"patch", {{"x0", 0.45}, {"x1", 0.6}, {"factor", 1.25}}}, {"factor", 1}},
+  };
+  for (const auto& [e, m] : clear)
+    for (std::uint64_t s = 0; s < 5; ++s) {
+      INFO(e.name << " seed " << s);
+      CHECK(diagnose_toy({e}, 7000 + s, e.name, m.first, e.params.at(m.first), m.second).right);
+    }
+  int any = 0;
+  for (std::uint64_t s = 0; s < 40; ++s) any += diagnose_toy({}, 80000 + s).any ? 1 : 0;
+  CHECK(any == 0);
+}
+
+// The full toy power curve and false-discovery rate (hidden: `test_diagnosis "[.power_curve]"`,
+// about a minute; DIAG_POWER_OUT=FILE writes the table there, else it is printed). It is a
+// property of the TOY model (tests/diagnosis/test_diagnose.cpp: 1000 N draft, 30 N AR(1) noise
+// of rho 0.5, 0.6 m data zone of 600 samples, 4 stations), not of a DEM trench.
+TEST_CASE("diagnose: toy power curve and false discoveries", "[.power_curve]") {
+  const std::string t = toy_power_curve(10, 500);
+  if (const char* f = std::getenv("DIAG_POWER_OUT")) {
+    std::FILE* o = std::fopen(f, "w");
+    REQUIRE(o);
+    std::fputs(t.c_str(), o);
+    std::fclose(o);
+  } else {
+    std::fputs(t.c_str(), stdout);
+  }
+  SUCCEED();
+}
+
+// The registered candidates (default_candidates: each effect's own spec from its file) driving the
+// loop on the toy: the toy reads the registry's names and magnitudes (adhesion surface_energy as
+// the toy's gamma, hard_pan strength_factor as its deep-layer factor, rolling_resistance factor,
+// patch strength_factor over x0..x1); stratification, bond_spread and recorded_speed do nothing
+// in the toy and must be rejected.
+TEST_CASE("diagnose: the registry's candidates on the toy", "[diagnosis][diagnose]") {
+  auto translate = [](const std::vector<EffectSetting>& in) {
+    std::vector<EffectSetting> out;
+    for (const EffectSetting& e : in) {
+      if (e.name == "adhesion") out.push_back({"adhesion", {{"gamma", e.params.at("surface_energy")}}});
+      if (e.name == "hard_pan") out.push_back({"hard_pan", {{"factor", e.params.at("strength_factor")}}});
+      if (e.name == "rolling_resistance") out.push_back({"rolling", {{"factor", e.params.at("factor")}}});
+      if (e.name == "patch")
+        out.push_back({"patch", {{"x0", e.params.at("x0")}, {"x1", e.params.at("x1")}, {"factor", e.params.at("strength_factor")}}});
+    }
+    return out;
+  };
+  Simulator sim = [&](const std::vector<EffectSetting>& e) { return toy(translate(e)); };
+  CandidateOptions copt;
+  copt.layer_bottoms = {0.06, 0.12, 0.6};
+  SECTION("adhesion hidden") {
+    const Recording rec = record({{"adhesion", {{"gamma", 3.0}}}}, 51);
+    const Diagnosis d = diagnose(rec, sim, default_candidates(rec, copt));
+    INFO(diagnosis_report_md(rec, d));
+    REQUIRE(names(d) == std::vector<std::string>{"adhesion"});
+    CHECK(std::abs(d.accepted[0].value - 3.0) <= 0.25 * 3.0);
+    std::set<std::string> rejected;
+    for (const auto& r : d.rejected) rejected.insert(r.effect);
+    CHECK(rejected.count("stratification") == 1);
+    CHECK(rejected.count("recorded_speed") == 1);   // no speed column
+  }
+  SECTION("nothing hidden") {
+    for (std::uint64_t seed : {52u, 53u}) {
+      const Recording rec = record({}, seed);
+      const Diagnosis d = diagnose(rec, sim, default_candidates(rec, copt));
+      INFO(diagnosis_report_md(rec, d));
+      CHECK(d.accepted.empty());
+    }
   }
 }
