@@ -4,7 +4,8 @@
 #   bash bench/profile.sh [CASE] [THREADS] [SECONDS]
 # CASE defaults to the embedded default case; SECONDS > 0 stops the run after that many seconds
 # (enough for a profile of a long case, e.g. the 10 mm field bin's preparation).
-# Output: out/profile/<name>/{perf.data,flat.txt,callers.txt,summary.json}
+# Output: out/profile/<name>/{perf.data,flat.txt,summary.json}; `perf annotate -i .../perf.data -s SYMBOL`
+# shows the hot instructions of one function.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin="${TRENCH_BIN:-$root/build/trench-simulation}"
@@ -17,16 +18,15 @@ out="$root/out/profile/$name"
 rm -rf "$out"; mkdir -p "$out"
 args=(run --out "$out/run" --threads "$threads" --no-pictures)
 [ -n "$case_file" ] && args+=(--case "$case_file")
-run=(perf record -e cpu-clock -F 999 -g -o "$out/perf.data" -- "$bin" "${args[@]}")
+run=(perf record -e cpu-clock -F 999 -o "$out/perf.data" -- "$bin" "${args[@]}")
 if [ "$seconds" != 0 ]; then
   timeout --signal=INT "$seconds" "${run[@]}" || true
 else
   "${run[@]}"
 fi
 perf report -i "$out/perf.data" --stdio --no-children --sort symbol --percent-limit 0.5 -g none 2>/dev/null \
-  | grep -v '^#' | grep -v '^$' | head -40 | tee "$out/flat.txt"
-perf report -i "$out/perf.data" --stdio --no-children --sort symbol --percent-limit 3 -g caller,0.5,callee,function,percent \
-  2>/dev/null | head -200 > "$out/callers.txt"
+  | grep -v '^#' | grep -v '^$' | sed -E 's/[[:space:]]+-[[:space:]]+-[[:space:]]*$//; s/[[:space:]]+$//' | head -40 \
+  | tee "$out/flat.txt"
 if [ -f "$out/run/summary.json" ]; then
   cp "$out/run/summary.json" "$out/summary.json"
   python3 - "$out/summary.json" <<'PY'
