@@ -128,7 +128,7 @@ int run_synthesize(const SynthesizeOptions& o) {
 
   if (!o.reveal.empty()) {
     json r;
-    r["recording"] = fs::absolute(o.out_dir).lexically_normal().string();
+    r["recording"] = fs::path(o.out_dir).lexically_normal().string();   // as given: no machine path
     r["recording_name"] = name;
     r["version"] = TRENCH_VERSION;
     r["base_case"] = o.case_path;
