@@ -15,6 +15,7 @@ option(TRENCH_WITH_VTK "Build viz_offscreen (VTK 9 offscreen snapshots)" ON)
 option(TRENCH_BUILD_TESTS "Build the Catch2 test suite" ON)
 
 include(cmake/Dependencies.cmake)
+include(cmake/Sanitizers.cmake)
 
 add_compile_options(-Wall -Wextra)
 
@@ -33,4 +34,7 @@ add_subdirectory(apps)
 if(TRENCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TRENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

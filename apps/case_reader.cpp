@@ -1,8 +1,11 @@
 #include "apps/case_reader.hpp"
+#include "apps/toml_guard.hpp"
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <type_traits>
 
 namespace trench::cases {
 
@@ -13,11 +16,51 @@ std::string pos(const std::string& file, const toml::source_region& r) {
   os << (r.path && !r.path->empty() ? *r.path : file) << ":" << r.begin.line << ":" << r.begin.column;
   return os.str();
 }
+
+// The "(got ...)" text of a refused value, on one line. Arrays and tables are not printed through
+// toml++'s formatter: its column estimate converts log10 of an array element below 0.1 to size_t,
+// undefined behaviour the fuzzer found (toml++ 3.3.0, toml_formatter.inl:94), and a table would
+// span lines. Values are printed by toml++ one at a time (strings quoted and escaped).
+std::string got_text(const toml::node& n, int depth = 0) {
+  if (const toml::array* a = n.as_array()) {
+    if (depth > 2) return "[...]";
+    std::string s = "[";
+    std::size_t k = 0;
+    for (const auto& e : *a) {
+      if (k) s += ", ";
+      if (++k > 8) {
+        s += "...";
+        break;
+      }
+      s += got_text(e, depth + 1);
+    }
+    return s + "]";
+  }
+  if (n.is_table()) return "a table";
+  std::ostringstream v;
+  n.visit([&v](const auto& x) {
+    using T = std::remove_cvref_t<decltype(x)>;
+    if constexpr (!std::is_same_v<T, toml::table> && !std::is_same_v<T, toml::array>) v << x;
+  });
+  std::string s = v.str();
+  if (s.size() > 80) s = s.substr(0, 77) + "...";
+  return s;
+}
 }  // namespace
 
 toml::table parse_file(const std::string& path) {
   try {
-    return toml::parse_file(path);
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw std::runtime_error("cannot open it");
+    std::ostringstream text;
+    text << f.rdbuf();
+    if (f.bad()) throw std::runtime_error("read error");
+    const std::string t = text.str();
+    // toml++ 3.3.0 must not see what it cannot read safely (apps/toml_guard.hpp)
+    if (const std::string bad = trench_toml::guard(t); !bad.empty()) throw CaseError(path + ":" + bad);
+    return toml::parse(t, path);
+  } catch (const CaseError&) {
+    throw;
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
     os << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: "
@@ -39,7 +82,8 @@ void merge_tables(toml::table& dst, toml::table&& src) {
       merge_tables(*dt, std::move(*st));
     } else {
       dst.erase(k);
-      v.visit([&](auto&& n) { dst.insert(k, std::move(n)); });
+      const toml::key& key = k;   // clang 14 cannot capture a structured binding
+      v.visit([&](auto&& n) { dst.insert(key, std::move(n)); });
     }
   }
 }
@@ -104,9 +148,7 @@ void TableReader::fail(const std::string& key, const std::string& expected) cons
   std::ostringstream os;
   os << location(key) << ": [" << where_ << "] key '" << key << "': expected " << expected;
   if (const toml::node* n = t_.get(key)) {
-    std::ostringstream v;
-    n->visit([&v](const auto& x) { v << x; });
-    os << " (got " << v.str() << ")";
+    os << " (got " << got_text(*n) << ")";
   } else {
     os << " (missing)";
   }

@@ -1,5 +1,7 @@
 #include "apps/scene_case.hpp"
 
+#include <limits>
+
 #include <cmath>
 #include <random>
 #include <set>
@@ -209,16 +211,20 @@ void load_scene(const std::string& path, SceneCase& out) {
       const double gap = r.non_negative("gap", 0.1);
       const dem::Vec3 vel = r.vec3("velocity", dem::Vec3::Zero());
       const long long maxn = r.integer("max_particles", 1000000);
+      if (maxn < 1) r.fail("max_particles", "an integer >= 1");
       r.finish();
       std::mt19937_64 rng(out.run.seed * 1000003ULL + static_cast<unsigned long long>(k));
       std::normal_distribution<double> nd(rad, sd > 0 ? sd : 1.0);
       const double rmax = rad + 2 * sd;
       const double spacing = 2 * rmax * (1 + gap);
       std::uniform_real_distribution<double> jit(-0.5 * (spacing - 2 * rmax), 0.5 * (spacing - 2 * rmax));
-      const Eigen::Vector3i n = ((hi - lo).array() / spacing).floor().cast<int>().max(0);
+      // lattice sites per axis, capped (in floating point, before the conversion) at what
+      // max_particles can use: a block of 1e30 m must neither overflow int nor loop for ever
+      const double cap = static_cast<double>(std::min<long long>(maxn, std::numeric_limits<int>::max()));
+      const Eigen::Vector3i n = ((hi - lo).array() / spacing).floor().min(cap).max(0.0).cast<int>();
       long long count = 0;
-      for (int iz = 0; iz < n.z(); ++iz)
-        for (int iy = 0; iy < n.y(); ++iy)
+      for (int iz = 0; iz < n.z() && count < maxn; ++iz)
+        for (int iy = 0; iy < n.y() && count < maxn; ++iy)
           for (int ix = 0; ix < n.x(); ++ix) {
             if (++count > maxn) break;
             double ri = rad;

@@ -1,4 +1,5 @@
 #include "apps/trench_case.hpp"
+#include "apps/toml_guard.hpp"
 
 #include <filesystem>
 #include <sstream>
@@ -136,6 +137,7 @@ void load_trench_case_text(const std::string& text, const std::string& label, co
   out.path = label;
   out.dir = dir;
   toml::table root;
+  if (const std::string bad = trench_toml::guard(text); !bad.empty()) throw CaseError(label + ":" + bad);
   try {
     root = toml::parse(text, label);
   } catch (const toml::parse_error& e) {

@@ -200,6 +200,7 @@ ValidationPlan load_validation_plan(const std::string& path) {
     resolved = resolve(path, r.string(key));
     if (!fs::is_regular_file(resolved)) r.fail(key, "a file relative to the plan: " + resolved + " does not exist");
     text = read_text(resolved);
+    (void)cases::parse_file(resolved);   // its syntax, with file and line, before any text is derived from it
   };
   file_key("trench_case", p.trench_case, p.trench_text);
   file_key("aor_case", p.aor_case, p.aor_text);

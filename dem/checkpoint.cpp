@@ -40,7 +40,8 @@ struct Reader {
   std::size_t pos = 0;
   std::string path;
   void need(std::size_t n) {
-    if (pos + n > buf.size()) throw CheckpointError(path + ": truncated state file");
+    // n may be any 64-bit length read from the file: compare without forming pos + n
+    if (n > buf.size() - pos) throw CheckpointError(path + ": truncated state file");
   }
   template <class T>
   T pod() {
@@ -69,6 +70,39 @@ struct Reader {
     return v;
   }
 };
+// The numbers a run can have written: a state file that passes the checksum but holds others (a
+// file written by another program, or corrupted before the checksum was taken) is refused here,
+// before the restore builds a neighbour grid from it. Positions beyond kMaxCoordinate cannot come
+// from a run, nor can radii beyond it (the grid's extent and cell size must stay finite). Found by
+// tests/fuzz/fuzz_checkpoint.cpp: a NaN in the positions of the last neighbour build (x_build)
+// reached the grid's cell coordinates (a float-to-int conversion of NaN, undefined behaviour).
+constexpr double kMaxCoordinate = 1e12;   // m
+void check_state(const Simulation::State& s, const std::string& path) {
+  auto bad = [&](const std::string& what) { throw CheckpointError(path + ": " + what + " (file corrupt)"); };
+  if (!std::isfinite(s.time) || s.time < 0) bad("time not a finite number >= 0");
+  if (s.step_count < 0 || s.rebuilds < 0) bad("negative step or rebuild count");
+  const ParticleStore& p = s.particles;
+  auto finite = [](const std::vector<Vec3>& v) {
+    for (const Vec3& x : v)
+      if (!x.allFinite()) return false;
+    return true;
+  };
+  auto bounded = [](const std::vector<Vec3>& v) {
+    for (const Vec3& x : v)
+      if (!x.allFinite() || !(x.cwiseAbs().maxCoeff() <= kMaxCoordinate)) return false;   // maxCoeff skips NaN
+    return true;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(p.radius[i] > 0 && p.radius[i] <= kMaxCoordinate && std::isfinite(p.mass[i]) && p.mass[i] > 0 &&
+          std::isfinite(p.inertia[i]) && p.inertia[i] > 0))
+      bad("particle " + std::to_string(i) + " with a radius (0, 1e12] m, mass or inertia that is not a finite number > 0");
+  if (!bounded(p.x) || !bounded(s.x_build))
+    bad("particle position not finite or beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) + " m");
+  if (!finite(p.v) || !finite(p.w) || !finite(p.f) || !finite(p.t)) bad("particle velocity, force or torque not finite");
+  if (!bounded(s.wall_point) || !bounded(s.wall_base) || !bounded(s.wall_shift))
+    bad("wall position not finite or beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) + " m");
+}
+
 }  // namespace
 
 void write_checkpoint(const std::string& path, const std::string& kind, const Simulation& sim,
@@ -174,6 +208,7 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   if (r.pos != payload.size()) throw CheckpointError(path + ": trailing data in state file");
   for (int m : p.material)
     if (m < 0 || m >= static_cast<int>(nm)) throw CheckpointError(path + ": particle with unknown material");
+  check_state(s, path);
   all.clear();
   all.shrink_to_fit();
   try {

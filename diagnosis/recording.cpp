@@ -13,8 +13,10 @@
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <type_traits>
 #include <unistd.h>
 
+#include "apps/toml_guard.hpp"   // header-only, as toml++ itself
 #include "calibration/csv.hpp"
 
 namespace diagnosis {
@@ -175,6 +177,36 @@ std::string src(const std::string& file, const toml::source_region& r) {
   return file + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column);
 }
 
+// The "(got ...)" text of a refused value, on one line. Arrays and tables are not printed through
+// toml++'s formatter: its column estimate converts log10 of an array element below 0.1 to size_t,
+// undefined behaviour the fuzzer found (toml++ 3.3.0, toml_formatter.inl:94), and a table would
+// span lines. Values are printed by toml++ one at a time (strings quoted and escaped).
+std::string got_text(const toml::node& n, int depth = 0) {
+  if (const toml::array* a = n.as_array()) {
+    if (depth > 2) return "[...]";
+    std::string s = "[";
+    std::size_t k = 0;
+    for (const auto& e : *a) {
+      if (k) s += ", ";
+      if (++k > 8) {
+        s += "...";
+        break;
+      }
+      s += got_text(e, depth + 1);
+    }
+    return s + "]";
+  }
+  if (n.is_table()) return "a table";
+  std::ostringstream v;
+  n.visit([&v](const auto& x) {
+    using T = std::remove_cvref_t<decltype(x)>;
+    if constexpr (!std::is_same_v<T, toml::table> && !std::is_same_v<T, toml::array>) v << x;
+  });
+  std::string s = v.str();
+  if (s.size() > 80) s = s.substr(0, 77) + "...";
+  return s;
+}
+
 class Keys {
  public:
   Keys(const toml::table& t, std::string file, std::string table)
@@ -187,9 +219,7 @@ class Keys {
   [[noreturn]] void bad(const std::string& key, const std::string& expected) const {
     std::string msg = at(key) + ": expected " + expected;
     if (const toml::node* n = t_.get(key)) {
-      std::ostringstream v;
-      n->visit([&v](const auto& x) { v << x; });
-      msg += " (got " + v.str() + ")";
+      msg += " (got " + got_text(*n) + ")";
     } else {
       msg += " (missing)";
     }
@@ -254,12 +284,27 @@ struct ConditionsFile {
   std::map<std::string, std::string> where;   // key -> "file:line:col: [table] key 'k'"
 };
 
+// A file's bytes (std::runtime_error when it cannot be read).
+std::string read_text(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot open it");
+  std::ostringstream s;
+  s << f.rdbuf();
+  if (f.bad()) throw std::runtime_error("read error");
+  return s.str();
+}
+
 // recording.toml parsed, or a RecordingError naming the file (missing, unreadable, syntax).
 toml::table parse_recording_toml(const fs::path& path) {
   const std::string file = path.string();
   if (!fs::is_regular_file(path)) fail(file + ": missing (a recording folder needs recording.toml)");
   try {
-    return toml::parse_file(file);
+    const std::string text = read_text(path);
+    // toml++ 3.3.0 must not see what it cannot read safely (apps/toml_guard.hpp)
+    if (const std::string bad = trench_toml::guard(text); !bad.empty()) fail(file + ":" + bad);
+    return toml::parse(text, file);
+  } catch (const RecordingError&) {
+    throw;
   } catch (const toml::parse_error& e) {
     fail(src(file, e.source()) + ": TOML syntax error: " + std::string(e.description()));
   } catch (const std::exception& e) {
@@ -644,7 +689,9 @@ void write_recording(const Recording& rec, const fs::path& dir_in) {
 
 bool is_scalar_recording(const fs::path& dir) {
   try {
-    const toml::table root = toml::parse_file((dir / "recording.toml").string());
+    const std::string text = read_text(dir / "recording.toml");
+    if (!trench_toml::guard(text).empty()) return false;   // load_*recording says why
+    const toml::table root = toml::parse(text);
     return root.get("scalars") != nullptr;
   } catch (const std::exception&) {
     return false;

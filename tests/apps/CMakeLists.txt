@@ -1,5 +1,5 @@
 # Tests of the case readers and run plumbing in apps/ (the command line itself is thin).
-set(APPS_TEST_SOURCES test_scene_case.cpp)
+set(APPS_TEST_SOURCES test_scene_case.cpp test_fuzz_regressions.cpp)
 foreach(src test_soil_bin_case.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
     list(APPEND APPS_TEST_SOURCES ${src})
@@ -10,7 +10,7 @@ trench_add_test(apps_tests SOURCES ${APPS_TEST_SOURCES} LIBS trench_apps_core)
 # The calibration pipeline (issue #5 §3) with a closed-form response in place of the DEM.
 trench_add_test(calibrate_tests SOURCES test_calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate.cpp ${PROJECT_SOURCE_DIR}/apps/calibrate_screen.cpp
                 ${PROJECT_SOURCE_DIR}/apps/calibrate_cache.cpp ${PROJECT_SOURCE_DIR}/apps/child_runs.cpp
-                ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp LIBS trench_lab trench_apps_core trench_calibration LABELS calibration)
+                ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp test_bad_calibration_plans.cpp LIBS trench_lab trench_apps_core trench_calibration LABELS calibration)
 
 # `calibrate` under mpirun gives what it gives on one machine: a tiny real calibration (9 + 1
 # DEM runs of a few seconds) twice. Only where the command is built with MPI and mpirun exists.
@@ -32,7 +32,7 @@ if(TARGET trench_apps_trench AND TARGET trench_viz)
   trench_add_test(diagnose_pictures_tests SOURCES test_diagnose_pictures.cpp LIBS trench_apps_trench trench_viz LABELS viz)
   # `validate` (issue #6): the plan, the derived case texts, the comparison and its checks, and the
   # trench case's include, on synthetic summaries (no DEM).
-  trench_add_test(validate_tests SOURCES test_validate.cpp ${PROJECT_SOURCE_DIR}/apps/validate.cpp
+  trench_add_test(validate_tests SOURCES test_validate.cpp test_bad_validation_plans.cpp ${PROJECT_SOURCE_DIR}/apps/validate.cpp
                   ${PROJECT_SOURCE_DIR}/apps/lab_case.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
                   LIBS trench_apps_trench trench_lab trench_validation)
 endif()

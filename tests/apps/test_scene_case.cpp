@@ -127,6 +127,18 @@ TEST_CASE("case errors name the file, the line and the key", "[apps][case]") {
   CHECK(error_of("[[materials]]\nname = \"a\"\ndensity = 1.0\nshear_modulus = 1.0\npoisson = 0.3\n").find("missing [simulation]") != std::string::npos);
 }
 
+TEST_CASE("a particle block of any size stops at max_particles", "[apps][case]") {
+  // before issue #23 a block of 1e30 m overflowed the int lattice count (undefined behaviour) and
+  // a block far larger than max_particles looped over all its rows after the cap
+  const std::string block = "\n[[particle_blocks]]\nmaterial = \"soil\"\nmin = [0.0, 0.0, 0.0]\nmax = [1e30, 1e30, 1e30]\n"
+                            "radius = 1e-3\nmax_particles = 10\n";
+  trench::cases::SceneCase sc;
+  trench::cases::load_scene(write("trench_block.toml", std::string(kGood) + block), sc);
+  CHECK(sc.sim.particles.size() == 2 + 10);
+  CHECK(error_of(std::string(kGood) + replace(block, "max_particles = 10", "max_particles = 0"))
+            .find("'max_particles': expected an integer >= 1") != std::string::npos);
+}
+
 TEST_CASE("missing interactions are reported when the simulation starts", "[apps][case]") {
   trench::cases::SceneCase sc;
   std::string text = kGood;

@@ -1,6 +1,7 @@
 trench_add_test(test_diagnosis
   SOURCES
     test_recording.cpp
+    test_bad_recordings.cpp
     test_residuals.cpp
     test_effects.cpp
     test_diagnose.cpp

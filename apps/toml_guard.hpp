@@ -1,0 +1,103 @@
+#pragma once
+// A check of TOML text before it reaches toml++ (issue #23, found by tests/fuzz/): Debian 12's
+// toml++ 3.3.0 reaches TOML_UNREACHABLE (undefined behaviour) when its whitespace test meets
+// some non-ASCII code points (U+00A1..U+0499, U+2D0E..U+3107) where it expects a token
+// (upstream marzer/tomlplusplus#190 and #295, fixed after 3.3.0). Outside strings and comments
+// no non-ASCII character is valid TOML, so refusing them there is what a correct parser does;
+// the one valid place the bug also reaches, the first character after a line-ending backslash
+// in a multi-line basic string, is refused too, with its own message.
+//
+// Header-only so that every reader of TOML (apps/case_reader.cpp, diagnosis/recording.cpp, the
+// derived case texts of validate) uses the same check without a new link dependency.
+#include <cstddef>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+namespace trench_toml {
+
+// "" when the text may go to toml++, else "LINE:COL: what was found and expected".
+inline std::string guard(std::string_view s) {
+  enum class St { Normal, Comment, Basic, Literal, MlBasic, MlLiteral };
+  St st = St::Normal;
+  bool trim = false;   // in a multi-line basic string, after a line-ending backslash
+  std::size_t line = 1, col = 1;
+  auto where = [&] { return std::to_string(line) + ":" + std::to_string(col) + ": "; };
+  auto code_point = [&](std::size_t i) {
+    // the UTF-8 sequence at i as U+XXXX (or the byte, when it is not a valid lead byte)
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    unsigned cp = c;
+    std::size_t len = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 1;
+    if (len > 1 && i + len <= s.size()) {
+      cp = c & (0x7F >> len);
+      for (std::size_t k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3F);
+    }
+    char b[16];
+    std::snprintf(b, sizeof b, len > 1 ? "U+%04X" : "byte 0x%02X", cp);
+    return std::string(b);
+  };
+  auto starts = [&](std::size_t i, std::string_view t) { return s.substr(i, t.size()) == t; };
+  std::size_t i = s.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;   // a UTF-8 byte-order mark (toml++ skips it)
+  for (; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    std::size_t adv = 1;
+    switch (st) {
+      case St::Normal:
+        if (c >= 0x80)
+          return where() + "TOML syntax error: character " + code_point(i) +
+                 " outside a string or comment (expected ASCII there: keys, values, brackets)";
+        if (c == '#') st = St::Comment;
+        else if (starts(i, "\"\"\"")) st = St::MlBasic, adv = 3;
+        else if (starts(i, "'''")) st = St::MlLiteral, adv = 3;
+        else if (c == '"') st = St::Basic;
+        else if (c == '\'') st = St::Literal;
+        break;
+      case St::Comment:
+        if (c == '\n') st = St::Normal;
+        break;
+      case St::Basic:
+        if (c == '\\' && i + 1 < s.size() && s[i + 1] != '\n') adv = 2;
+        else if (c == '"' || c == '\n') st = St::Normal;
+        break;
+      case St::Literal:
+        if (c == '\'' || c == '\n') st = St::Normal;
+        break;
+      case St::MlBasic:
+        if (trim) {
+          if (c == ' ' || c == '\t' || c == '\n' || c == '\r') break;
+          trim = false;
+          if (c >= 0x80)
+            return where() + "TOML text: character " + code_point(i) +
+                   " right after a line-ending backslash in a multi-line string (expected ASCII there: "
+                   "this toml++ version cannot read it safely)";
+        }
+        if (c == '\\') {
+          std::size_t j = i + 1;
+          while (j < s.size() && (s[j] == ' ' || s[j] == '\t' || s[j] == '\r')) ++j;
+          if (j < s.size() && s[j] == '\n') trim = true, adv = j - i;
+          else adv = 2;
+        } else if (starts(i, "\"\"\"")) {
+          st = St::Normal, adv = 3;
+          while (adv < 5 && i + adv < s.size() && s[i + adv] == '"') ++adv;   // quotes before the closing three
+        }
+        break;
+      case St::MlLiteral:
+        if (starts(i, "'''")) {
+          st = St::Normal, adv = 3;
+          while (adv < 5 && i + adv < s.size() && s[i + adv] == '\'') ++adv;
+        }
+        break;
+    }
+    for (std::size_t k = 0; k < adv && i < s.size(); ++k, ++i) {
+      if (s[i] == '\n') {
+        ++line;
+        col = 1;
+      } else if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80) {
+        ++col;
+      }
+    }
+  }
+  return "";
+}
+
+}  // namespace trench_toml
