@@ -116,13 +116,16 @@ TEST_CASE("bad lab cases: one line naming the file, the line and key, and what w
        {":29:", "'record_every'", "expected an integer >= 0"}},
       {"box too small for the particles", "box_diameter = 0.08", "box_diameter = 0.03", {":25:", "'box_diameter'"}},
       {"TOML syntax error", "seed = 3", "seed = = 3", {":6:", "TOML syntax error"}},
-      {"no [lab] table", "[lab]\nlayer", "[labs]\nlayer", {"missing [lab] table"}},
+      {"[lab] misspelt", "[lab]\nlayer", "[labs]\nlayer", {":1:1:", "[top level] unknown key 'labs'"}},   // [lab.soil] etc. still make a [lab]
       {"unknown top-level table", "", "\n[extra]\nx = 1\n", {":32:", "[top level] unknown key 'extra'"}},
   };
   for (const Entry& e : list) {
     std::ofstream(path) << bad_input::apply(kGood, e);
     bad_input::check_message(e, path, load_error(path));
   }
+  // no [lab] at all
+  std::ofstream(path) << "[soil]\nx = 1\n";
+  bad_input::check_message({"no [lab] table", "", "", {"missing [lab] table"}}, path, load_error(path));
   // asked for a test the case does not have
   std::string aor_only = kGood.substr(0, kGood.find("[lab.shear]"));
   std::ofstream(path) << aor_only;
