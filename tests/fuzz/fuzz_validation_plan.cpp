@@ -1,5 +1,6 @@
 // libFuzzer: the validation plan reader (apps/validate.cpp load_validation_plan), which also
 // reads the trench and lab cases it names and derives every run's case text.
+#include "apps/case_reader.hpp"
 #include "apps/validate.hpp"
 #include "fuzz_support.hpp"
 
