@@ -95,7 +95,7 @@ TEST_CASE("bad calibration plans: one line naming the file, the line and key, an
       {"screen of 13 runs", "", "[calibration.screen]\nruns = 13\n", {":21:", "'runs'", "expected 12, 20 or 24"}},
       {"screen without factors", "", "[calibration.screen]\nruns = 12\n", {"[calibration.screen]", "'factors'", "expected [[calibration.screen.factors]]"}},
       {"TOML syntax error", "centre_points = 2", "centre_points = 2 2", {":5:", "TOML syntax error"}},
-      {"no [calibration] table", "[calibration]\n", "[calibrate]\n", {"missing [calibration] table"}},
+      {"[calibration] misspelt", "[calibration]\n", "[calibrate]\n", {":1:1:", "[top level] unknown key 'calibrate'"}},   // [[calibration.factors]] still make one
   };
   for (const Entry& e : list) {
     std::ofstream(path) << bad_input::apply(kGood, e);
