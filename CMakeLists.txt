@@ -21,6 +21,7 @@ if(TRENCH_NATIVE)
 endif()
 
 include(cmake/Dependencies.cmake)
+include(cmake/Sanitizers.cmake)
 
 add_compile_options(-Wall -Wextra)
 
@@ -39,4 +40,7 @@ add_subdirectory(apps)
 if(TRENCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TRENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
