@@ -15,11 +15,12 @@ void CellGrid::build(const std::vector<Vec3>& x, double cell_size, const Periodi
   if (n) {
     mn = mx = x[0];
     for (const auto& p : x) {
+      // every position, not only the extremes: min/max drop a NaN that is not the first
+      if (!p.allFinite()) throw std::runtime_error("neighbour search: non-finite particle position");
       mn = mn.cwiseMin(p);
       mx = mx.cwiseMax(p);
     }
   }
-  if (!mn.allFinite() || !mx.allFinite()) throw std::runtime_error("neighbour search: non-finite particle position");
   for (int k = 0; k < 3; ++k) {
     wrap[k] = box && box->axis[k];
     if (wrap[k]) {   // the whole period, whatever the particles span
