@@ -96,7 +96,7 @@ TEST_CASE("bad validation plans: one line naming the file, the line and key, and
       {"variant that breaks the trench case", "soil_bin = { width = 0.6 }", "soil_bin = { width = -0.6 }",
        {"variant '0.6 m wide bin'", "'width'", "expected a number > 0"}},
       {"no [field] table", "[field]\n", "[fields]\n", {"missing [field] table"}},
-      {"TOML syntax error", "rake_deg = 30", "rake_deg = [30", {":10:", "TOML syntax error"}},
+      {"TOML syntax error", "rake_deg = 30", "rake_deg = [30", {":11:", "TOML syntax error"}},   // where the parser sees it
   };
   for (const Entry& e : list) {
     std::ofstream(path) << bad_input::apply(good, e);

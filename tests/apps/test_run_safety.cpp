@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -286,10 +287,22 @@ TEST_CASE("unwritable_output_folder_is_a_clear_error_before_any_work", "[safety]
     WARN("skipped: root ignores permissions and no read-only tmpfs can be mounted here");
     return;
   }
-  const double t0 = std::clock();
   REQUIRE_THROWS_WITH(trench::apps::run_trench(small_case().options(m / "out")),
                       Catch::Contains("cannot") && Catch::Contains(m.string()));
-  CHECK((std::clock() - t0) / CLOCKS_PER_SEC < 5.0);   // refused up front, not after the run
+  // refused up front, before any work: with a case whose soil-bin state file is missing, a check
+  // made after loading the bin would report the missing file instead (no timing involved)
+  {
+    std::ifstream in(small_case().case_file);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bin = (small_case().dir / "bin.bin").string();
+    text.replace(text.find(bin), bin.size(), (small_case().dir / "missing.bin").string());
+    const fs::path c = scratch("ro_case") / "case.toml";
+    std::ofstream(c) << text;
+    auto o = small_case().options(m / "out");
+    o.case_path = c.string();
+    REQUIRE_THROWS_WITH(trench::apps::run_trench(o), Catch::Contains("cannot") && Catch::Contains(m.string()) &&
+                                                         !Catch::Contains("missing.bin"));
+  }
   REQUIRE_THROWS_WITH(trench::RunOutput(m / "other"), Catch::Contains("cannot"));
   if (t.ok) CHECK(fs::exists(m / "out" / "summary.json"));
   if (!t.ok) fs::permissions(m, fs::perms::owner_all);
