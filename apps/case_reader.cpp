@@ -17,35 +17,7 @@ std::string pos(const std::string& file, const toml::source_region& r) {
   return os.str();
 }
 
-// The "(got ...)" text of a refused value, on one line. Arrays and tables are not printed through
-// toml++'s formatter: its column estimate converts log10 of an array element below 0.1 to size_t,
-// undefined behaviour the fuzzer found (toml++ 3.3.0, toml_formatter.inl:94), and a table would
-// span lines. Values are printed by toml++ one at a time (strings quoted and escaped).
-std::string got_text(const toml::node& n, int depth = 0) {
-  if (const toml::array* a = n.as_array()) {
-    if (depth > 2) return "[...]";
-    std::string s = "[";
-    std::size_t k = 0;
-    for (const auto& e : *a) {
-      if (k) s += ", ";
-      if (++k > 8) {
-        s += "...";
-        break;
-      }
-      s += got_text(e, depth + 1);
-    }
-    return s + "]";
-  }
-  if (n.is_table()) return "a table";
-  std::ostringstream v;
-  n.visit([&v](const auto& x) {
-    using T = std::remove_cvref_t<decltype(x)>;
-    if constexpr (!std::is_same_v<T, toml::table> && !std::is_same_v<T, toml::array>) v << x;
-  });
-  std::string s = v.str();
-  if (s.size() > 80) s = s.substr(0, 77) + "...";
-  return s;
-}
+using trench_toml::got_text;   // apps/toml_guard.hpp
 }  // namespace
 
 toml::table parse_file(const std::string& path) {
