@@ -113,7 +113,11 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   p.response = p.test == "aor" ? "angle_deg" : "shear_strength_kPa";
   const std::string base = r.string("base_case");
   p.base_case = (fs::path(path).parent_path() / base).lexically_normal().string();
-  if (!fs::is_regular_file(p.base_case)) r.fail("base_case", "a lab case file (relative to the plan): " + p.base_case + " does not exist");
+  std::error_code fs_ec;   // the non-throwing form: a name too long is a bad value, not a crash (found by fuzz_calibration_plan)
+  if (!fs::is_regular_file(p.base_case, fs_ec))
+    r.fail("base_case", "a lab case file (relative to the plan): " + p.base_case.substr(0, 200) +
+                            (p.base_case.size() > 200 ? "..." : "") + " does not exist" +
+                            (fs_ec ? " (" + fs_ec.message() + ")" : ""));
   p.design = r.string("design", "ccd");
   if (p.design != "ccd" && p.design != "bbd") r.fail("design", "\"ccd\" or \"bbd\"");
   p.centre_points = r.integer_in("centre_points", p.centre_points, 1, 10, "the pure error needs replicates");
@@ -174,7 +178,8 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   const std::string lp = r.string("layer_parameters", "");
   if (!lp.empty()) {
     p.layer_parameters = (fs::path(path).parent_path() / lp).lexically_normal().string();
-    if (!fs::is_regular_file(p.layer_parameters))
+    std::error_code lp_ec;   // non-throwing, as for base_case
+    if (!fs::is_regular_file(p.layer_parameters, lp_ec))
       r.fail("layer_parameters", "a file of [layers.<name>] tables (relative to the plan): " + p.layer_parameters + " does not exist");
     const toml::table lroot = cases::parse_file(p.layer_parameters);
     const toml::table* layers = lroot["layers"].as_table();

@@ -43,6 +43,24 @@ inline std::string guard(std::string_view s) {
   };
   auto starts = [&](std::size_t i, std::string_view t) { return s.substr(i, t.size()) == t; };
   std::size_t i = s.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;   // a UTF-8 byte-order mark (toml++ skips it)
+  const std::size_t text_start = i;
+  // a quote may open a string only where a key or a value starts: after a line start, white space,
+  // '=', '[', ',', '{' or '.' (a quote glued to a bare value, as in 9'd, is invalid TOML; the
+  // fuzzer found that this guard then took the rest for a string toml++ does not see)
+  auto opens_string = [&](std::size_t k) {
+    if (k == text_start) return true;
+    const char p = s[k - 1];
+    return p == '\n' || p == '\r' || p == ' ' || p == '\t' || p == '=' || p == '[' || p == ',' || p == '{' || p == '.';
+  };
+  // toml++ 3.3.0 tests the character after a backslash in a basic string with its whitespace test
+  // (the same UB for non-ASCII code points); no TOML escape is non-ASCII
+  auto bad_escape = [&](std::size_t k) {
+    return k + 1 < s.size() && static_cast<unsigned char>(s[k + 1]) >= 0x80;
+  };
+  auto escape_error = [&](std::size_t k) {
+    return where() + "TOML syntax error: a backslash before character " + code_point(k + 1) +
+           " in a string (expected an escape: \\b \\t \\n \\f \\r \\\" \\\\ \\uXXXX \\UXXXXXXXX)";
+  };
   for (; i < s.size();) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     std::size_t adv = 1;
@@ -51,6 +69,9 @@ inline std::string guard(std::string_view s) {
         if (c >= 0x80)
           return where() + "TOML syntax error: character " + code_point(i) +
                  " outside a string or comment (expected ASCII there: keys, values, brackets)";
+        if ((c == '"' || c == '\'') && !opens_string(i))
+          return where() + "TOML syntax error: a quote right after '" + std::string(1, s[i - 1]) +
+                 "' (expected a string to start a key or a value, after '=', '[', ',', '{', '.' or a space)";
         if (c == '#') st = St::Comment;
         else if (starts(i, "\"\"\"")) st = St::MlBasic, adv = 3;
         else if (starts(i, "'''")) st = St::MlLiteral, adv = 3;
@@ -61,6 +82,7 @@ inline std::string guard(std::string_view s) {
         if (c == '\n') st = St::Normal;
         break;
       case St::Basic:
+        if (c == '\\' && bad_escape(i)) return escape_error(i);
         if (c == '\\' && i + 1 < s.size() && s[i + 1] != '\n') adv = 2;
         else if (c == '"' || c == '\n') st = St::Normal;
         break;
@@ -76,6 +98,7 @@ inline std::string guard(std::string_view s) {
                    " right after a line-ending backslash in a multi-line string (expected ASCII there: "
                    "this toml++ version cannot read it safely)";
         }
+        if (c == '\\' && bad_escape(i)) return escape_error(i);
         if (c == '\\') {
           std::size_t j = i + 1;
           while (j < s.size() && (s[j] == ' ' || s[j] == '\t' || s[j] == '\r')) ++j;

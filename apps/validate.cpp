@@ -198,7 +198,10 @@ ValidationPlan load_validation_plan(const std::string& path) {
   cases::TableReader r(*vt, path, "validation");
   auto file_key = [&](const std::string& key, std::string& resolved, std::string& text) {
     resolved = resolve(path, r.string(key));
-    if (!fs::is_regular_file(resolved)) r.fail(key, "a file relative to the plan: " + resolved + " does not exist");
+    std::error_code fs_ec;   // non-throwing: an over-long name is a bad value, not a crash
+    if (!fs::is_regular_file(resolved, fs_ec))
+      r.fail(key, "a file relative to the plan: " + resolved.substr(0, 200) + (resolved.size() > 200 ? "..." : "") +
+                      " does not exist" + (fs_ec ? " (" + fs_ec.message() + ")" : ""));
     text = read_text(resolved);
     (void)cases::parse_file(resolved);   // its syntax, with file and line, before any text is derived from it
   };
