@@ -1023,18 +1023,22 @@ std::string diagnosis_verdict(const Diagnosis& d) {
 std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
   nlohmann::json j;
   j["recording"] = rec.conditions.name;
-  nlohmann::json mm = nlohmann::json::array();
-  for (const Region& r : d.located_base.force.regions) {
-    auto e = region_json(r, false);
-    e["kind"] = "draft along travel";
-    mm.push_back(e);
-  }
-  for (const Region& r : d.located_base.profile.regions) {
-    auto e = region_json(r, true);
-    e["kind"] = "surface profile across the track";
-    mm.push_back(e);
-  }
-  j["mismatches"] = mm;
+  // the draft's regions, then the profile's, each with its kind
+  auto regions = [](const auto& located) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const Region& r : located.force.regions) {
+      auto e = region_json(r, false);
+      e["kind"] = "draft along travel";
+      a.push_back(e);
+    }
+    for (const Region& r : located.profile.regions) {
+      auto e = region_json(r, true);
+      e["kind"] = "surface profile across the track";
+      a.push_back(e);
+    }
+    return a;
+  };
+  j["mismatches"] = regions(d.located_base);
   j["layer_draft_base_N"] = d.located_base.layer_draft_sim;
   nlohmann::json acc = nlohmann::json::array();
   for (const AcceptedEffect& a : d.accepted)
@@ -1049,18 +1053,7 @@ std::string diagnosis_json(const Recording& rec, const Diagnosis& d) {
   nlohmann::json rej = nlohmann::json::array();
   for (const RejectedEffect& r : d.rejected) rej.push_back({{"effect", r.effect}, {"why", r.why}, {"explained", r.explained}});
   j["rejected_effects"] = rej;
-  nlohmann::json un = nlohmann::json::array();
-  for (const Region& r : d.unexplained.force.regions) {
-    auto e = region_json(r, false);
-    e["kind"] = "draft along travel";
-    un.push_back(e);
-  }
-  for (const Region& r : d.unexplained.profile.regions) {
-    auto e = region_json(r, true);
-    e["kind"] = "surface profile across the track";
-    un.push_back(e);
-  }
-  j["unexplained_mismatches"] = un;
+  j["unexplained_mismatches"] = regions(d.unexplained);
   j["withdrawn_effects"] = d.withdrawn;
   j["verdict"] = diagnosis_verdict(d);
   j["systematic_blocks"] = {{"draft_samples_per_block", d.block_force}, {"profile_points_per_block", d.block_profile}};
