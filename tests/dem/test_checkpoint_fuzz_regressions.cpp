@@ -8,29 +8,10 @@
 
 #include "dem/checkpoint.hpp"
 #include "dem/walls.hpp"
+#include "../fuzz/checkpoint_scene.hpp"
 
 namespace {
-// as in the harness
-void setup(dem::Simulation& s) {
-  dem::Material m;
-  m.name = "a";
-  m.density = 2500;
-  m.youngs_modulus = 1e7;
-  m.poisson = 0.3;
-  const int a = s.materials.add_material(m);
-  dem::InteractionParams p;
-  p.restitution = 0.5;
-  p.static_friction = 0.5;
-  p.rolling_friction = 0.1;
-  p.rolling_model = dem::RollingModel::ElasticPlastic;
-  p.surface_energy = 0.05;
-  s.materials.set_interaction(a, a, p);
-  for (auto& w : dem::make_box("box", dem::Vec3::Zero(), dem::Vec3(0.01, 0.01, 0.03), a)) s.walls.push_back(w);
-  s.walls.back().velocity = dem::Vec3(0, 0, -0.05);
-  s.params.dt = 2e-7;
-  s.params.skin = 0.1e-3;
-  s.params.threads = 1;
-}
+using fuzz_checkpoint_scene::setup;   // the harness's scene
 }  // namespace
 
 TEST_CASE("checkpoint: the fuzzer's state files are refused with a clear error", "[dem][checkpoint][fuzz]") {
