@@ -8,13 +8,9 @@ add_library(trench_dem STATIC
   checkpoint.cpp
   random.cpp
   terms/damping_tsuji.cpp
+  bonds.cpp
+  soil_bin.cpp
   terms/registry.cpp)
-# Parts that land with the bonded-soil work (issue #3), picked up once they exist.
-foreach(src bonds.cpp soil_bin.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    target_sources(trench_dem PRIVATE ${src})
-  endif()
-endforeach()
 target_include_directories(trench_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The contact kernels call sqrt on every contact; without errno the compiler emits the bare

@@ -15,12 +15,7 @@
 #include "dem/checkpoint.hpp"
 #include "dem/timestep.hpp"
 
-#if __has_include("dem/bonds.hpp")
 #include "dem/bonds.hpp"
-#define TRENCH_SOIL_BIN_HAVE_BONDS 1
-#else
-#define TRENCH_SOIL_BIN_HAVE_BONDS 0
-#endif
 
 namespace dem {
 
@@ -627,7 +622,6 @@ struct Builder {
 
     // 4. bonds at the formation time, then the bonded bed relaxes
     rep.bonds_enabled = bonds != nullptr && spec.form_bonds;
-#if TRENCH_SOIL_BIN_HAVE_BONDS
     if (rep.bonds_enabled) {
       const auto f0 = std::chrono::steady_clock::now();
       bonds->set_formation_time(sim.time);
@@ -642,18 +636,12 @@ struct Builder {
       }
       rep.bond_rule_pairs = count_rule_pairs(sim);
     }
-#else
-    if (rep.bonds_enabled)
-      throw SoilBinError("soil bin: this build has no Bonding V2 model (dem/bonds.hpp); set soil_bin.form_bonds = false");
-#endif
     settle("relax", spec.relax_time, 0);
-#if TRENCH_SOIL_BIN_HAVE_BONDS
     if (rep.bonds_enabled) {
       rep.bonds_broken = static_cast<std::size_t>(bonds->broken());
       rep.bonds_active = static_cast<std::size_t>(bonds->active());
       rep.bonds_per_particle = static_cast<double>(bonds->bonds_per_particle());
     }
-#endif
 
     // 5. report
     rep.particles = sim.particles.size();
@@ -662,13 +650,11 @@ struct Builder {
     rep.mean_coordination = rep.particles ? 2.0 * static_cast<double>(rep.contacts) / rep.particles : 0.0;
     rep.layers = measure_layers(spec, sim);
     for (std::size_t k = 0; k < rep.layers.size(); ++k) rep.layers[k].solid_fraction_settled = settled[k].solid_fraction;
-#if TRENCH_SOIL_BIN_HAVE_BONDS
     if (rep.bonds_enabled) {
       const auto by_layer = bonds->broken_by_layer();
       for (std::size_t k = 0; k < rep.layers.size() && k < by_layer.size(); ++k)
         rep.layers[k].bonds_broken = static_cast<std::size_t>(by_layer[k]);
     }
-#endif
     for (std::size_t i = 0; i < sim.particles.size(); ++i) {
       const double d = -sim.particles.x[i].z();
       const SoilLayerSpec& L = spec.layers[sim.particles.layer[i]];
@@ -873,14 +859,10 @@ void save_soil_bin(const std::string& path, const Simulation& sim, const BondMod
   put_str(extra, soil_bin_spec_summary(spec));
   std::string bond_state;
   bool has = false;
-#if TRENCH_SOIL_BIN_HAVE_BONDS
   if (bonds) {
     bond_state = bonds->serialize();
     has = true;
   }
-#else
-  (void)bonds;
-#endif
   extra.push_back(has ? 1 : 0);
   put_str(extra, bond_state);
   write_checkpoint(path, "soil-bin", sim, extra);
@@ -909,14 +891,10 @@ SoilBinFileInfo load_soil_bin(const std::string& path, const SoilBinSpec& spec, 
   }
   for (const auto& [k, v] : now)
     if (!stored.count(k)) throw SoilBinError(path + ": the case has " + k + " = " + v + ", the file does not");
-#if TRENCH_SOIL_BIN_HAVE_BONDS
   if (bonds) {
     if (!info.had_bonds) throw SoilBinError(path + ": the file holds no bond state");
     bonds->deserialize(bond_state);
   }
-#else
-  (void)bonds;
-#endif
   return info;
 }
 

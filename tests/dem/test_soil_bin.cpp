@@ -12,12 +12,7 @@
 #include "dem/soil_bin.hpp"
 #include "tests/dem/fixtures.hpp"
 
-#if __has_include("dem/bonds.hpp")
 #include "dem/bonds.hpp"
-#define HAVE_BONDS 1
-#else
-#define HAVE_BONDS 0
-#endif
 
 namespace fs = std::filesystem;
 
@@ -52,26 +47,17 @@ dem::SoilBinSpec tiny_spec(std::uint64_t seed = 7) {
 
 struct Built {
   std::unique_ptr<dem::Simulation> sim = std::make_unique<dem::Simulation>();
-#if HAVE_BONDS
   std::unique_ptr<dem::BondModel> bonds;
-#endif
   dem::SoilBinReport rep;
   dem::BondModel* bond_ptr() {
-#if HAVE_BONDS
     return bonds.get();
-#else
-    return nullptr;
-#endif
   }
 };
 
 Built build(const dem::SoilBinSpec& spec) {
   Built b;
-#if HAVE_BONDS
   b.bonds = std::make_unique<dem::BondModel>(*b.sim, spec.seed);
-#endif
   dem::SoilBinSpec s = spec;
-  if (!HAVE_BONDS) s.form_bonds = false;
   b.rep = dem::build_soil_bin(s, *b.sim, b.bond_ptr());
   return b;
 }
@@ -274,7 +260,6 @@ TEST_CASE("soil bin: an unsettled stage stops with a clear message", "[soil_bin]
                     Catch::Contains("did not settle") && Catch::Contains("settle_max_steps"));
 }
 
-#if HAVE_BONDS
 TEST_CASE("soil bin: bonds form and none is longer than the contact-radius rule allows", "[soil_bin]") {
   Built& b = shared_bin();
   const dem::SoilBinReport& r = b.rep;
@@ -288,7 +273,6 @@ TEST_CASE("soil bin: bonds form and none is longer than the contact-radius rule 
   CHECK(r.max_bond_gap_ratio > 0.9);
   CHECK(r.max_bond_gap_ratio <= 1.02 + 1e-12);
 }
-#endif
 
 TEST_CASE("soil bin: save -> load -> continue is bit for bit the uninterrupted run", "[soil_bin]") {
   Built& b = shared_bin();
@@ -300,9 +284,7 @@ TEST_CASE("soil bin: save -> load -> continue is bit for bit the uninterrupted r
   dem::save_soil_bin(path, *b.sim, b.bond_ptr(), spec);
   auto continue_from_file = [&](long long steps) {
     Built c;
-#if HAVE_BONDS
     c.bonds = std::make_unique<dem::BondModel>(*c.sim, spec.seed);
-#endif
     dem::load_soil_bin(path, spec, *c.sim, c.bond_ptr());
     c.sim->run(steps);
     return c;
@@ -316,18 +298,14 @@ TEST_CASE("soil bin: save -> load -> continue is bit for bit the uninterrupted r
   const std::string mid = (dir / "mid.bin").string();
   dem::save_soil_bin(mid, *first.sim, first.bond_ptr(), spec);
   Built second;
-#if HAVE_BONDS
   second.bonds = std::make_unique<dem::BondModel>(*second.sim, spec.seed);
-#endif
   dem::load_soil_bin(mid, spec, *second.sim, second.bond_ptr());
   second.sim->run(250);
   CHECK(second.sim->step_count == ref.sim->step_count);
   CHECK(fixtures::hash_state(*second.sim) == fixtures::hash_state(*ref.sim));
   // and the state really moved in those steps (the comparison is not vacuous)
   CHECK(fixtures::hash_state(*ref.sim) != fixtures::hash_state(*b.sim));
-#if HAVE_BONDS
   CHECK(second.bonds->active() == ref.bonds->active());
-#endif
   fs::remove_all(dir);
 }
 
@@ -381,7 +359,6 @@ TEST_CASE("soil bin: state files of another case, version or with a bad checksum
   fs::remove_all(dir);
 }
 
-#if HAVE_BONDS
 TEST_CASE("soil bin: periodic sides wrap the width, and bonds form across the seam", "[soil_bin][periodic]") {
   dem::SoilBinSpec spec = tiny_spec();
   spec.periodic_sides = true;
@@ -413,7 +390,6 @@ TEST_CASE("soil bin: periodic sides wrap the width, and bonds form across the se
   CHECK(b.rep.limiting.find("bond") != std::string::npos);
   CHECK(!b.rep.dt_set_by.empty());
 }
-#endif
 
 TEST_CASE("soil bin: without bonds, no bond limit sets the time step", "[soil_bin]") {
   dem::SoilBinSpec spec = tiny_spec();
