@@ -2,6 +2,7 @@
 # parametric shovels (ridger, flat winged share). CGAL headers appear only in contact_finder.cpp.
 add_library(trench_tool STATIC
   mesh.cpp
+  mesh_syntax.cpp
   contact_finder.cpp
   ridger.cpp
   shovel.cpp

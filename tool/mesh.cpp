@@ -1,5 +1,7 @@
 #include "tool/mesh.hpp"
 
+#include "tool/mesh_syntax.hpp"
+
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -10,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <sstream>
@@ -253,6 +256,12 @@ LoadedMesh load_mesh(const std::string& path, const MeshLoadOptions& options) {
     throw MeshError(path + ": file is empty; expected a mesh file (STL or OBJ) with triangles");
   if (!(options.unit_scale > 0.0) || !std::isfinite(options.unit_scale))
     throw MeshError(path + ": unit_scale must be positive and finite");
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) throw MeshError(path + ": read error");
+    check_mesh_syntax(path, text);   // assimp sees only well-formed files (tool/mesh_syntax.hpp)
+  }
 
   Assimp::Importer importer;
   // Read raw first (no post-processing), so that empty meshes and non-finite coordinates are

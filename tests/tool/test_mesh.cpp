@@ -51,7 +51,7 @@ TEST_CASE("tool_mesh_load_errors", "[tool][mesh]") {
   }
   SECTION("unparseable file") {
     write_text(dir / "garbage.stl", "this is not a mesh\n");
-    expect_load_error((dir / "garbage.stl").string(), "assimp could not read");
+    expect_load_error((dir / "garbage.stl").string(), "nor an ASCII STL");
   }
   SECTION("NaN and infinity in an ASCII STL") {
     for (const char* bad : {"nan", "inf"}) {
