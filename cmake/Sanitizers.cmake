@@ -4,9 +4,14 @@
 #   TRENCH_SANITIZE=thread   ThreadSanitizer (see scripts/sanitize.sh about OpenMP)
 #   TRENCH_FUZZ=ON           libFuzzer harnesses in tests/fuzz (clang only); every target is
 #                            compiled with -fsanitize=fuzzer-no-link,address,undefined
+#   TRENCH_FUZZ_SANITIZERS   the sanitizers of the fuzz build (default address,undefined);
+#                            `undefined` alone is for harnesses whose library work ASan slows
+#                            too much (the OBJ reader: scripts/fuzz.sh, TRENCH_FUZZ_SAN); their
+#                            corpus is then replayed under address,undefined
 set(TRENCH_SANITIZE "" CACHE STRING "Sanitizer build: '', 'address' (ASan+UBSan) or 'thread' (TSan)")
 set_property(CACHE TRENCH_SANITIZE PROPERTY STRINGS "" address thread)
 option(TRENCH_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang)" OFF)
+set(TRENCH_FUZZ_SANITIZERS "address,undefined" CACHE STRING "Sanitizers of the fuzz build: address,undefined or undefined")
 
 if(TRENCH_SANITIZE STREQUAL "address")
   set(_trench_san -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -24,7 +29,10 @@ if(TRENCH_FUZZ)
   if(TRENCH_SANITIZE STREQUAL "thread")
     message(FATAL_ERROR "TRENCH_FUZZ=ON runs with ASan+UBSan; it does not combine with TRENCH_SANITIZE=thread")
   endif()
-  set(_trench_san -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+  if(NOT TRENCH_FUZZ_SANITIZERS MATCHES "^(address,undefined|undefined)$")
+    message(FATAL_ERROR "TRENCH_FUZZ_SANITIZERS must be 'address,undefined' or 'undefined', not '${TRENCH_FUZZ_SANITIZERS}'")
+  endif()
+  set(_trench_san -fsanitize=fuzzer-no-link,${TRENCH_FUZZ_SANITIZERS} -fno-omit-frame-pointer
                   -fno-sanitize-recover=undefined)
 endif()
 
