@@ -32,18 +32,19 @@ cc=clang-14 cxx=clang++-14
 command -v "$cxx" >/dev/null || { echo "fuzz.sh: $cxx not found (apt-get install clang-14 libclang-rt-14-dev libfuzzer-14-dev)" >&2; exit 2; }
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-configure() {
-CC=$cc CXX=$cxx cmake -S "$root" -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRENCH_FUZZ=ON -DTRENCH_FUZZ_SANITIZERS="$2" \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
-  -DTRENCH_WITH_VTK=OFF -DTRENCH_BUILD_TESTS=OFF -DTRENCH_WITH_MPI=OFF "${launcher[@]}" >/dev/null
-cmake --build "$1" -j "$jobs" --target fuzzers
-}
-configure "$build" "$san"
-[ "$san" = undefined ] && configure "$asan_build" address,undefined
 
 all=(fuzz_scene fuzz_soil_bin_case fuzz_trench_case fuzz_lab_case fuzz_calibration_plan fuzz_validation_plan
      fuzz_recording fuzz_force_csv fuzz_profiles_csv fuzz_lab_csv fuzz_mesh_stl fuzz_mesh_obj fuzz_checkpoint)
 [ $# -gt 0 ] && all=("$@")
+
+configure() {
+CC=$cc CXX=$cxx cmake -S "$root" -B "$1" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRENCH_FUZZ=ON -DTRENCH_FUZZ_SANITIZERS="$2" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+  -DTRENCH_WITH_VTK=OFF -DTRENCH_BUILD_TESTS=OFF -DTRENCH_WITH_MPI=OFF "${launcher[@]}" >/dev/null
+cmake --build "$1" -j "$jobs" --target "${all[@]}"
+}
+configure "$build" "$san"
+[ "$san" = undefined ] && configure "$asan_build" address,undefined
 
 # Seeds per harness: the shipped files of the kind the harness reads.
 seed() {
