@@ -11,6 +11,7 @@
 //
 // Header-only so that every reader of TOML (apps/case_reader.cpp, diagnosis/recording.cpp, the
 // derived case texts of validate) uses the same check without a new link dependency.
+#include <cctype>
 #include <cstddef>
 #include <cstdio>
 #include <string>
@@ -26,6 +27,10 @@ inline std::string guard(std::string_view s) {
   enum class St { Normal, Comment, Basic, Literal, MlBasic, MlLiteral };
   St st = St::Normal;
   bool trim = false;   // in a multi-line basic string, after a line-ending backslash
+  bool bare = false;      // in a bare key or value (Normal state)
+  bool bare_key = false;  // ... and it holds only the characters of bare keys and '.'
+  bool key_ctx = true;    // a key may start here (not after '=' until the line or inline table ends)
+  std::string brackets;   // the open '[' and '{' outside strings
   std::size_t line = 1, col = 1;
   auto where = [&] { return std::to_string(line) + ":" + std::to_string(col) + ": "; };
   auto code_point = [&](std::size_t i) {
@@ -65,11 +70,33 @@ inline std::string guard(std::string_view s) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     std::size_t adv = 1;
     switch (st) {
-      case St::Normal:
+      case St::Normal: {
+        // In a bare key or value (digits, a date, true, a bare key ...) toml++ reads on to the next
+        // value terminator and tests each character with its whitespace test: a quote, '[' or '{'
+        // there is part of the token, not the start of a string or a table (the fuzzer found
+        // 0333-8{"8<U+023F>, where this guard took '{"' for a string and toml++ did not). The one
+        // quote a bare token may hold is a quoted part of a dotted key (a."b"), in key position.
+        const bool quote = c == '"' || c == '\'';
+        if (bare) {
+          if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',' || c == ']' || c == '}' || c == '#' || c == '=') {
+            bare = false;
+          } else if (quote && key_ctx && bare_key && s[i - 1] == '.') {
+            bare = false;
+          } else {
+            if (c >= 0x80)
+              return where() + "TOML syntax error: character " + code_point(i) +
+                     " outside a string or comment (expected ASCII there: keys, values, brackets)";
+            if (quote)
+              return where() + "TOML syntax error: a quote inside a bare " + (key_ctx ? "key" : "value") +
+                     " (expected a string to start after '=', '[', ',', '{', a space or, in a dotted key, '.')";
+            bare_key = bare_key && (std::isalnum(c) || c == '_' || c == '-' || c == '.');
+            break;
+          }
+        }
         if (c >= 0x80)
           return where() + "TOML syntax error: character " + code_point(i) +
                  " outside a string or comment (expected ASCII there: keys, values, brackets)";
-        if ((c == '"' || c == '\'') && !opens_string(i))
+        if (quote && !opens_string(i))
           return where() + "TOML syntax error: a quote right after '" + std::string(1, s[i - 1]) +
                  "' (expected a string to start a key or a value, after '=', '[', ',', '{', '.' or a space)";
         if (c == '#') st = St::Comment;
@@ -77,7 +104,18 @@ inline std::string guard(std::string_view s) {
         else if (starts(i, "'''")) st = St::MlLiteral, adv = 3;
         else if (c == '"') st = St::Basic;
         else if (c == '\'') st = St::Literal;
+        else if (c == '\n') key_ctx = key_ctx || brackets.empty();
+        else if (c == '=') key_ctx = false;
+        else if (c == '{') brackets.push_back('{'), key_ctx = true;
+        else if (c == '[') brackets.push_back('[');
+        else if (c == ']' || c == '}') {
+          if (!brackets.empty()) brackets.pop_back();
+          key_ctx = brackets.empty() && c == ']' ? key_ctx : false;   // a table header's ']' keeps key position
+        } else if (c == ',') key_ctx = !brackets.empty() && brackets.back() == '{';
+        else if (c != ' ' && c != '\t' && c != '\r' && c != '.')
+          bare = true, bare_key = std::isalnum(c) || c == '_' || c == '-';
         break;
+      }
       case St::Comment:
         if (c == '\n') st = St::Normal;
         break;

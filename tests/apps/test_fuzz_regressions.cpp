@@ -67,10 +67,15 @@ TEST_CASE("toml guard: non-ASCII text outside strings and comments is refused be
   CHECK(trench_toml::guard("\xEF\xBB\xBF""a = 1\n").empty());
   // found by the fuzzers on 2026-12-20: a quote glued to a bare value hid what followed from the
   // guard, and a backslash before a non-ASCII character reaches the same toml++ UB in a string
-  CHECK(trench_toml::guard("e = 9'd\xEF\xBB\x9F'\n").rfind("1:6: TOML syntax error: a quote right after '9'", 0) == 0);
+  CHECK(trench_toml::guard("e = 9'd\xEF\xBB\x9F'\n").rfind("1:6: TOML syntax error: a quote inside a bare value", 0) == 0);
   CHECK(trench_toml::guard("\"\"\"\"\"NS\\\\\"NS\\\xC6\xA9").find("a backslash before character U+01A9") != std::string::npos);
   CHECK(trench_toml::guard("a = \"x\\\xC2\xA7\"\n").find("1:7: TOML syntax error: a backslash before character U+00A7") == 0);
   CHECK(trench_toml::guard("a.'b'.\"c\" = [\"x\",'y', {k=\"v\"}]\n").empty());   // quotes where strings start
+  // found on 2026-12-22 (fuzz_lab_case, after 817,216 executions): '{' and a quote inside a bare value
+  // are part of the value for toml++, which then tests the non-ASCII character after them
+  CHECK(trench_toml::guard("t= 0333-888888{\"888\xC8\xBF""8\n").rfind("1:16: TOML syntax error: a quote inside a bare value", 0) == 0);
+  CHECK(trench_toml::guard("x = 1.\"\xC8\xBF\"\n").rfind("1:7: TOML syntax error: a quote inside a bare value", 0) == 0);
+  CHECK(trench_toml::guard("[a.\"\xC3\xA9\"]\nb.\"\xC3\xA9\" = {c.'\xC3\xA9' = 1, d = [1, \"\xC3\xA9\"]}\ne = [\n  \"\xC3\xA9\",\n]\n").empty());
   // through a reader: the message names the file, line and column
   const fs::path p = fs::temp_directory_path() / ("trench_guard_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(p) << "[soil_bin]\nlength = 1.2\xC2\xA1\n";
