@@ -78,7 +78,10 @@ inline std::string guard(std::string_view s) {
         // quote a bare token may hold is a quoted part of a dotted key (a."b"), in key position.
         const bool quote = c == '"' || c == '\'';
         if (bare) {
-          if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',' || c == ']' || c == '}' || c == '#' || c == '=') {
+          // toml++'s value terminators; '=' ends a bare key but not a bare value (the fuzzer found
+          // 1pU.a="\\p<U+FDFF>, read by toml++ as one value up to the space)
+          if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',' || c == ']' || c == '}' || c == '#' ||
+              (c == '=' && key_ctx)) {
             bare = false;
           } else if (quote && key_ctx && bare_key && s[i - 1] == '.') {
             bare = false;
