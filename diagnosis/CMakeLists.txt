@@ -17,6 +17,8 @@ add_library(trench_diagnosis STATIC
   effects_registry.cpp
   effects_synth.cpp
   diagnose.cpp
+  diagnose_context.cpp
+  report.cpp
   candidates.cpp
   scalars.cpp
   systematic.cpp
