@@ -83,8 +83,10 @@ void expand(toml::table& root, const std::string& file, std::vector<std::string>
     for (const auto& c : chain)
       if (c == path) throw CaseError(pos(file, where) + ": key 'include': '" + n + "' includes itself (through " + chain.back() + ")");
     if (chain.size() > 8) throw CaseError(pos(file, where) + ": key 'include': nested more than 8 deep");
-    if (!std::filesystem::is_regular_file(path))
-      throw CaseError(pos(file, where) + ": key 'include': expected a file relative to " + file + ": " + path + " does not exist");
+    std::error_code ec;   // the non-throwing form: a name too long for the file system is a missing file too
+    if (!std::filesystem::is_regular_file(path, ec))
+      throw CaseError(pos(file, where) + ": key 'include': expected a file relative to " + file + ": " + path +
+                      (ec ? " cannot be read (" + ec.message() + ")" : " does not exist"));
     toml::table sub = parse_file(path);
     chain.push_back(path);
     expand(sub, path, chain);

@@ -143,8 +143,16 @@ inline std::string guard(std::string_view s) {
         if (c == '\\') {
           std::size_t j = i + 1;
           while (j < s.size() && (s[j] == ' ' || s[j] == '\t' || s[j] == '\r')) ++j;
-          if (j < s.size() && s[j] == '\n') trim = true, adv = j - i;
-          else adv = 2;
+          if (j < s.size() && s[j] == '\n') {
+            trim = true, adv = j - i;
+          } else if (j > i + 1 && j < s.size() && static_cast<unsigned char>(s[j]) >= 0x80) {
+            // toml++ takes a backslash and white space for a line-ending backslash and tests the
+            // character after the white space with its whitespace test (the fuzzer found it)
+            return where() + "TOML syntax error: a backslash and white space before character " + code_point(j) +
+                   " in a multi-line string (expected a line end after a line-ending backslash)";
+          } else {
+            adv = 2;
+          }
         } else if (starts(i, "\"\"\"")) {
           st = St::Normal, adv = 3;
           while (adv < 5 && i + adv < s.size() && s[i + adv] == '"') ++adv;   // quotes before the closing three

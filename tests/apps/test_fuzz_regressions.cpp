@@ -75,6 +75,7 @@ TEST_CASE("toml guard: non-ASCII text outside strings and comments is refused be
   // are part of the value for toml++, which then tests the non-ASCII character after them
   CHECK(trench_toml::guard("t= 0333-888888{\"888\xC8\xBF""8\n").rfind("1:16: TOML syntax error: a quote inside a bare value", 0) == 0);
   CHECK(trench_toml::guard("x = 1.\"\xC8\xBF\"\n").rfind("1:7: TOML syntax error: a quote inside a bare value", 0) == 0);
+  CHECK(trench_toml::guard("s = \"\"\"a\\ \xEF\xB3\xBF\n\"\"\"\n").rfind("1:9: TOML syntax error: a backslash and white space before character U+FCFF", 0) == 0);
   CHECK(trench_toml::guard("NSlet = 1pU10surfac1.a=\"\\\\ppp\xEF\xB7\xBF 2\n").rfind("1:24: TOML syntax error: a quote inside a bare value", 0) == 0);
   CHECK(trench_toml::guard("[a.\"\xC3\xA9\"]\nb.\"\xC3\xA9\" = {c.'\xC3\xA9' = 1, d = [1, \"\xC3\xA9\"]}\ne = [\n  \"\xC3\xA9\",\n]\n").empty());
   // through a reader: the message names the file, line and column
