@@ -6,44 +6,34 @@ add_custom_command(OUTPUT ${EMBED_HDR}
   COMMENT "Embedding default cases")
 add_custom_target(trench_embedded DEPENDS ${EMBED_HDR})
 
-# Case reading and run plumbing shared by every subcommand.
-add_library(trench_apps_core STATIC case_reader.cpp scene_case.cpp run_output.cpp run_estimate.cpp progress.cpp summary.cpp soil_bin_case.cpp
-  xvfb_reexec.cpp)
+# Run plumbing shared by the subcommands (the case readers are case_io/, the run folders and the
+# run cache runs/), and `doe`, which needs no VTK (tests/calibration drives it in-process).
+add_library(trench_apps_core STATIC run_estimate.cpp progress.cpp summary.cpp xvfb_reexec.cpp cmd_doe.cpp)
 target_include_directories(trench_apps_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(trench_apps_core PUBLIC trench_dem nlohmann_json::nlohmann_json)
-target_compile_definitions(trench_apps_core PUBLIC TRENCH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(trench_apps_core PUBLIC trench_case_io trench_runs trench_calibration trench_dem nlohmann_json::nlohmann_json
+  CLI11::CLI11)
 add_dependencies(trench_apps_core trench_embedded)
 
-# The command itself draws pictures, so it needs VTK; with TRENCH_WITH_VTK=OFF only the libraries
-# (dem, tool, coupling, calibration, lab, the case readers) and their tests are built.
+# The subcommands draw pictures, so they need VTK; with TRENCH_WITH_VTK=OFF only the libraries
+# (dem, tool, coupling, calibration, lab, case_io, runs, validation) and their tests are built.
 if(NOT TRENCH_WITH_VTK)
   message(STATUS "TRENCH_WITH_VTK=OFF: trench-simulation is not built (it needs viz_offscreen)")
   return()
 endif()
 
-# The trench run (issue #4): case reader and run command, and its pictures (the only app code
-# that calls viz_offscreen/).
-# `synthesize` (issue #7) reuses the run (run_trench_job) and the diagnosis effects and recordings.
-add_library(trench_apps_trench STATIC trench_case.cpp cmd_trench.cpp trench_pictures.cpp cmd_synthesize.cpp cmd_diagnose.cpp diagnose_pictures.cpp)
-target_link_libraries(trench_apps_trench PUBLIC trench_apps_core trench_coupling trench_diagnosis trench_viz CLI11::CLI11)
-
-set(CLI_SOURCES main.cpp cmd_scene.cpp cmd_bench.cpp cmd_doe.cpp)
-foreach(src cmd_soil_bin.cpp soil_bin_pictures.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    list(APPEND CLI_SOURCES ${src})
-  endif()
-endforeach()
-# Virtual lab tests (issue #5 §1): `lab aor|shear` (apps/cmd_lab.cpp, lab_case.cpp, lab_pictures.cpp)
-list(APPEND CLI_SOURCES cmd_lab.cpp lab_case.cpp lab_pictures.cpp)
-# The calibration pipeline (issue #5 §3): `calibrate` (apps/calibrate.cpp, cmd_calibrate.cpp)
-list(APPEND CLI_SOURCES calibrate.cpp calibrate_cache.cpp calibrate_screen.cpp calibration_pictures.cpp cmd_calibrate.cpp child_runs.cpp)
-# Validation against the field (issue #6): `validate` (apps/validate.cpp, cmd_validate.cpp)
-list(APPEND CLI_SOURCES validate.cpp cmd_validate.cpp)
-add_executable(trench-simulation ${CLI_SOURCES})
-target_link_libraries(trench-simulation PRIVATE trench_lab trench_viz)
-target_link_libraries(trench-simulation PRIVATE trench_apps_core trench_apps_trench trench_calibration trench_validation CLI11::CLI11)
-set_target_properties(trench-simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Every other subcommand (one cmd_*.cpp each: options, a library call, printing) and the pictures,
+# the only app code that calls viz_offscreen/. A library, so that the tests link the commands
+# without main.cpp (tests/support/exit_code_stub.cpp stands in for its exit_code()).
+add_library(trench_apps STATIC cmd_trench.cpp trench_pictures.cpp cmd_synthesize.cpp cmd_diagnose.cpp diagnose_pictures.cpp
+  cmd_scene.cpp cmd_bench.cpp cmd_soil_bin.cpp soil_bin_pictures.cpp cmd_lab.cpp lab_pictures.cpp cmd_calibrate.cpp
+  calibration_pictures.cpp cmd_validate.cpp)
+target_link_libraries(trench_apps PUBLIC trench_apps_core trench_coupling trench_diagnosis trench_calibration_pipeline
+  trench_validation_pipeline trench_lab trench_viz CLI11::CLI11)
 if(TRENCH_WITH_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(trench-simulation PRIVATE MPI::MPI_CXX)
+  target_link_libraries(trench_apps PUBLIC MPI::MPI_CXX)
   set_source_files_properties(cmd_calibrate.cpp PROPERTIES COMPILE_DEFINITIONS TRENCH_HAVE_MPI=1)
 endif()
+
+add_executable(trench-simulation main.cpp)
+target_link_libraries(trench-simulation PRIVATE trench_apps)
+set_target_properties(trench-simulation PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

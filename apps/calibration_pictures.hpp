@@ -16,14 +16,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration/pipeline/calibrate.hpp"   // CalibrationPictures
 #include "calibration/regression.hpp"
 
 namespace trench::apps {
 
-struct CalibrationPictures {
-  std::vector<std::string> files;   // written, relative to the folder
-  std::string skipped;              // why nothing was drawn (empty when drawn)
-};
+using calibration_pipeline::CalibrationPictures;
 
 /// `j` is calibration.json's content (factors, solutions, refinement, direct), `fit` the
 /// response surface it reports.

@@ -7,11 +7,10 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "apps/calibrate.hpp"
-#include "apps/case_reader.hpp"
-#include "apps/calibrate_cache.hpp"
-#include "apps/child_runs.hpp"
-#include "apps/run_output.hpp"
+#include "apps/calibration_pictures.hpp"
+#include "calibration/pipeline/calibrate.hpp"
+#include "calibration/pipeline/lab_runs.hpp"
+#include "runs/child_runs.hpp"
 #include "apps/xvfb_reexec.hpp"
 #include "viz_offscreen/display.hpp"
 #include "apps/cmd_lab.hpp"
@@ -24,48 +23,11 @@ namespace trench::apps {
 
 int& exit_code();
 
+using namespace calibration_pipeline;
+
 namespace {
 
 namespace fs = std::filesystem;
-
-// Throws one error listing the failed runs (the finished ones stay cached).
-void throw_if_failed(const std::vector<std::string>& failed) {
-  if (failed.empty()) return;
-  std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
-  for (const auto& f : failed) m += "\n  " + f;
-  throw std::runtime_error(m + "\n(the runs that finished are cached: rerun the same command to go on)");
-}
-
-// Runs the jobs as child processes of this executable, at most `workers` at once.
-std::vector<PointResult> run_jobs(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
-                                  const fs::path& out_dir, int workers) {
-  std::vector<PointResult> res(jobs.size());
-  const std::vector<std::size_t> todo = resolve_cached(jobs, plan, out_dir, res);
-  std::vector<ChildJob> children;
-  for (const std::size_t i : todo) {
-    const fs::path dir = prepare_run_dir(jobs[i], out_dir);
-    children.push_back({jobs[i].label, dir,
-                        {"lab", plan.test, "--case", (dir / "case.toml").string(), "--out", (dir / "out").string(),
-                         "--no-pictures", "--threads", "1"}});
-  }
-  std::vector<std::string> failed;
-  run_children(self_exe(), children, workers, [&](std::size_t k, const ChildOutcome& o, const std::string& progress) {
-    const std::size_t i = todo[k];
-    const fs::path dir = out_dir / "runs" / jobs[i].hash;
-    res[i].wall_seconds = o.wall_seconds;
-    if (!o.ok) {
-      if (mark_not_finished(jobs[i], res[i], dir)) return;
-      failed.push_back(jobs[i].label + " (see " + (dir / "log.txt").string() + ")");
-      std::fprintf(stderr, "calibrate: %s FAILED (%s)\n", jobs[i].label.c_str(), (dir / "log.txt").c_str());
-      return;
-    }
-    res[i].response = read_response(dir / "out" / "summary.json", plan);
-    std::fprintf(stderr, "calibrate: %s: %s = %.6g %s\n", jobs[i].label.c_str(), plan.response.c_str(), res[i].response,
-                 progress.c_str());
-  });
-  throw_if_failed(failed);
-  return res;
-}
 
 // One job in this process (an MPI worker rank): the same case file, output folder and code
 // (run_lab_aor / run_lab_shear, one thread, no pictures) as the child process `lab <test>`.
@@ -233,7 +195,7 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
   }
 #endif
   print_start(plan_path, plan, out, std::to_string(w) + " at once");
-  print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_jobs(jobs, plan, out, w); },
+  print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_lab_jobs(jobs, plan, out, w, runs::self_exe()); },
                                 pictures ? PictureFn(draw_calibration_pictures) : PictureFn()),
                 out_dir);
   return 0;

@@ -13,8 +13,8 @@
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/cmd_trench.hpp"
 #include "apps/diagnose_pictures.hpp"
-#include "apps/run_output.hpp"
-#include "apps/trench_case.hpp"
+#include "runs/run_output.hpp"
+#include "case_io/trench_case.hpp"
 #include "coupling/measurements.hpp"
 #include "dem/bonds.hpp"
 #include "dem/soil_bin.hpp"

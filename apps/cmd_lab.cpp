@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "apps/cmd_scene.hpp"   // exit_code()
-#include "apps/lab_case.hpp"
+#include "case_io/lab_case.hpp"
 #include "apps/lab_pictures.hpp"
 #include "apps/progress.hpp"
-#include "apps/run_output.hpp"
+#include "runs/run_output.hpp"
 #include "apps/summary.hpp"
 
 namespace trench::apps {

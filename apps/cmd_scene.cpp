@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "apps/progress.hpp"
-#include "apps/run_output.hpp"
-#include "apps/scene_case.hpp"
+#include "runs/run_output.hpp"
+#include "case_io/scene_case.hpp"
 #include "apps/summary.hpp"
 #include "dem/bonds.hpp"
 #include "trench_embedded_cases.hpp"

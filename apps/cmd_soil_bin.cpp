@@ -9,8 +9,8 @@
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/progress.hpp"
 #include "apps/run_estimate.hpp"
-#include "apps/run_output.hpp"
-#include "apps/soil_bin_case.hpp"
+#include "runs/run_output.hpp"
+#include "case_io/soil_bin_case.hpp"
 #include "apps/soil_bin_pictures.hpp"
 #include "apps/summary.hpp"
 #include "dem/soil_bin.hpp"
@@ -78,7 +78,7 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
   dem::save_soil_bin(out.file("soil_bin.bin").string(), sim, bonds, spec);
   nlohmann::json j;
   j["case"] = sc.path;
-  j["soil_bin"] = soil_bin_report_json(spec, rep);
+  j["soil_bin"] = cases::soil_bin_report_json(spec, rep);
   j["simulation"] = simulation_summary(sim);
   j["state_file"] = "soil_bin.bin";
   SoilBinPictures pics;

@@ -15,8 +15,8 @@
 
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/cmd_trench.hpp"
-#include "apps/run_output.hpp"
-#include "apps/trench_case.hpp"
+#include "runs/run_output.hpp"
+#include "case_io/trench_case.hpp"
 #include "diagnosis/effects.hpp"
 #include "diagnosis/effects_synth.hpp"
 #include "diagnosis/recording.hpp"

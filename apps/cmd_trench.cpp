@@ -19,10 +19,10 @@
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "apps/progress.hpp"
 #include "apps/run_estimate.hpp"
-#include "apps/run_output.hpp"
-#include "apps/soil_bin_case.hpp"
+#include "runs/run_output.hpp"
+#include "case_io/soil_bin_case.hpp"
 #include "apps/summary.hpp"
-#include "apps/trench_case.hpp"
+#include "case_io/trench_case.hpp"
 #include "apps/trench_pictures.hpp"
 #include "coupling/trench_run.hpp"
 #include "dem/bonds.hpp"
@@ -189,7 +189,7 @@ int run_trench_job(const TrenchJob& o) {
   }
 
   // output: everything goes to DIR.partial (with the checkpoint), renamed to DIR when complete.
-  // Nothing that is not a run of this program is removed or replaced (apps/run_output.hpp).
+  // Nothing that is not a run of this program is removed or replaced (runs/run_output.hpp).
   const fs::path final_dir = o.out_dir;
   const fs::path work = final_dir.string() + ".partial";
   const fs::path ckpt = work / "checkpoint.bin";
@@ -276,7 +276,7 @@ int run_trench_job(const TrenchJob& o) {
     std::signal(SIGTERM, on_signal);
     const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds.get(), on_progress);
     if (prog) prog->finish(sim.time, rep.settle_steps);
-    bin_json = soil_bin_report_json(spec, rep);
+    bin_json = cases::soil_bin_report_json(spec, rep);
     std::fprintf(stderr, "run: soil bin built: %zu particles, dt = %.3g s, %zu bonds, %.1f s\n", rep.particles, rep.dt,
                  rep.bonds_active, rep.wall_seconds);
   }

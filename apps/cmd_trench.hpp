@@ -4,12 +4,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "apps/trench_case.hpp"
+#include "case_io/trench_case.hpp"
 #include "coupling/trench_run.hpp"
 
 namespace trench::apps {
 // `trench-simulation [run] [--case F.toml] [--mesh F.stl] [--out D] [--resume] [--threads N]
-// [--no-pictures]`: the trench run (apps/trench_case.hpp, coupling/trench_run.hpp). Without a case
+// [--no-pictures]`: the trench run (case_io/trench_case.hpp, coupling/trench_run.hpp). Without a case
 // it runs the embedded cases/trench_default.toml with the embedded default shovel.
 void register_trench(CLI::App& app);
 // The process's command line, for the re-exec under xvfb-run when no X display is available.

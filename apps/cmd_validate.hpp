@@ -4,7 +4,7 @@
 
 namespace trench::apps {
 
-// `validate`: see apps/validate.hpp. Returns the exit status (0 when the report was written,
+// `validate`: see validation/validate.hpp. Returns the exit status (0 when the report was written,
 // whether or not the bar is met).
 // bins > 0 overrides the plan's trench_replicates (validate --bins).
 int run_validate(const std::string& plan_path, const std::string& out_dir, int workers, bool quick, int bins = 0);

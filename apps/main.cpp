@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/case_reader.hpp"
+#include "case_io/case_reader.hpp"
 #include "apps/cmd_bench.hpp"
 #include "apps/cmd_doe.hpp"
 #include "apps/cmd_lab.hpp"
@@ -15,10 +15,7 @@
 #include "apps/cmd_trench.hpp"
 #include "apps/cmd_calibrate.hpp"
 #include "apps/cmd_validate.hpp"
-#if __has_include("apps/cmd_soil_bin.hpp")
 #include "apps/cmd_soil_bin.hpp"
-#define TRENCH_HAVE_SOIL_BIN_CMD 1
-#endif
 
 namespace trench::apps {
 int& exit_code() {
@@ -42,9 +39,7 @@ int main(int argc, char** argv) {
   register_synthesize(app);
   register_diagnose(app);
   register_validate(app);
-#ifdef TRENCH_HAVE_SOIL_BIN_CMD
   register_soil_bin(app);
-#endif
   // `trench-simulation --case F ...` (options, no subcommand) means `run --case F ...`
   std::vector<char*> args(argv, argv + argc);
   static char run_name[] = "run";

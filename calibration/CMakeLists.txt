@@ -17,3 +17,4 @@ target_include_directories(trench_calibration PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_calibration
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Boost::headers NLopt::nlopt)
+add_subdirectory(pipeline)

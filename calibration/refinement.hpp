@@ -4,7 +4,7 @@
 // comes from the steps so far. The fit's target ("model target") and the DEM's mean at each step
 // lie on a line DEM = a + b (model target) near the solution; b far from 1 (the DEM responds
 // more strongly than the fit) makes a plain bias correction oscillate, so the line is used once
-// it is known. No DEM here: the pipeline (apps/calibrate.cpp) runs the steps.
+// it is known. No DEM here: the pipeline (calibration/pipeline/calibrate.cpp) runs the steps.
 #include <string>
 #include <vector>
 

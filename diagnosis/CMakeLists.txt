@@ -24,5 +24,5 @@ add_library(trench_diagnosis STATIC
 target_include_directories(trench_diagnosis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_diagnosis PUBLIC trench_coupling trench_dem
   PRIVATE trench_calibration Boost::headers nlohmann_json::nlohmann_json)
-# toml++ (recording.cpp) is used header-only from /usr/include, as apps/case_reader.cpp uses it:
+# toml++ (recording.cpp) is used header-only from /usr/include, as case_io/case_reader.cpp uses it:
 # Debian's tomlplusplus::tomlplusplus target would switch to the compiled library instead.

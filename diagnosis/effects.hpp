@@ -1,7 +1,7 @@
 #pragma once
 // Candidate EFFECTS of the mismatch diagnosis (issue #7; DESIGN.md §3, last paragraph): named,
 // small, self-contained changes to the trench model that a case switches on in `[[effects]]`
-// (apps/trench_case.hpp) or `trench-simulation synthesize --effect NAME:param=value,...`.
+// (case_io/trench_case.hpp) or `trench-simulation synthesize --effect NAME:param=value,...`.
 //
 // An effect has a name, a one-line description, its parameters (name, unit, default, inclusive
 // lower and upper bound) and an apply step that changes the trench SET-UP after the soil bin is

@@ -16,7 +16,7 @@
 #include <type_traits>
 #include <unistd.h>
 
-#include "apps/toml_guard.hpp"   // header-only, as toml++ itself
+#include "case_io/toml_guard.hpp"   // header-only, as toml++ itself
 #include "calibration/csv.hpp"
 
 namespace diagnosis {
@@ -177,7 +177,7 @@ std::string src(const std::string& file, const toml::source_region& r) {
   return file + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column);
 }
 
-using trench_toml::got_text;   // apps/toml_guard.hpp
+using trench_toml::got_text;   // case_io/toml_guard.hpp
 
 class Keys {
  public:
@@ -272,7 +272,7 @@ toml::table parse_recording_toml(const fs::path& path) {
   if (!fs::is_regular_file(path)) fail(file + ": missing (a recording folder needs recording.toml)");
   try {
     const std::string text = read_text(path);
-    // toml++ 3.3.0 must not see what it cannot read safely (apps/toml_guard.hpp)
+    // toml++ 3.3.0 must not see what it cannot read safely (case_io/toml_guard.hpp)
     if (const std::string bad = trench_toml::guard(text); !bad.empty()) fail(file + ":" + bad);
     return toml::parse(text, file);
   } catch (const RecordingError&) {

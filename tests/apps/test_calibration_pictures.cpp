@@ -10,9 +10,9 @@
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
-#include "apps/calibrate.hpp"
+#include "calibration/pipeline/calibrate.hpp"
 #include "apps/calibration_pictures.hpp"
-#include "tests/apps/calibration_test_plans.hpp"
+#include "tests/calibration/pipeline/calibration_test_plans.hpp"
 #include "viz_offscreen/png_stats.hpp"
 
 namespace fs = std::filesystem;
@@ -27,20 +27,20 @@ TEST_CASE("calibration_pictures_draw_effects_contours_and_verification", "[viz][
                                   << "factors = [\"X3\", \"X7\"]\n"   // the ascent's factors, whatever the screen finds
                                   << "[[calibration.targets]]\nlayer = \"surface\"\nvalue = 30.0\n"
                                   << "[[calibration.targets]]\nlayer = \"deep\"\nvalue = 34.0\n";
-  const auto plan = trench::apps::load_calibration_plan((d / "plan.toml").string());
+  const auto plan = trench::calibration_pipeline::load_calibration_plan((d / "plan.toml").string());
   // X3 strongest, then X7; X5 weak
   auto f = [](const toml::table& soil) {
     const double a = soil["rolling_friction"].value_or(0.2), b = soil["steel_static_friction"].value_or(0.4), c = soil["surface_energy"].value_or(10.0);
     return 20 + 40 * a + 2 * b + 0.6 * c + 30 * a * a;
   };
   int n = 0;
-  const auto j = trench::apps::run_calibration(
+  const auto j = trench::calibration_pipeline::run_calibration(
       plan, d / "out",
-      [&](const std::vector<trench::apps::PointJob>& jobs) {
-        std::vector<trench::apps::PointResult> out;
+      [&](const std::vector<trench::calibration_pipeline::PointJob>& jobs) {
+        std::vector<trench::calibration_pipeline::PointResult> out;
         for (const auto& job : jobs) {
           const toml::table t = toml::parse(job.case_text);
-          trench::apps::PointResult r;
+          trench::calibration_pipeline::PointResult r;
           r.response = f(*t["lab"]["soil"].as_table()) + 0.3 * std::sin(1.7 * ++n);   // a little scatter for the ANOVA
           r.run_dir = "runs/" + job.hash;
           out.push_back(r);

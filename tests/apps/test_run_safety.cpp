@@ -18,8 +18,8 @@
 
 #include "apps/cmd_trench.hpp"
 #include "apps/run_estimate.hpp"
-#include "apps/run_output.hpp"
-#include "apps/soil_bin_case.hpp"
+#include "runs/run_output.hpp"
+#include "case_io/soil_bin_case.hpp"
 #include "dem/soil_bin.hpp"
 #include "tool/shovel.hpp"
 

@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 #include "apps/cmd_trench.hpp"
-#include "apps/soil_bin_case.hpp"
+#include "case_io/soil_bin_case.hpp"
 #include "dem/soil_bin.hpp"
 #include "tool/ridger.hpp"
 #include "tool/shovel.hpp"

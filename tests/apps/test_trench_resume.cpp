@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "apps/cmd_trench.hpp"
-#include "apps/soil_bin_case.hpp"
+#include "case_io/soil_bin_case.hpp"
 #include "dem/hash.hpp"
 #include "dem/soil_bin.hpp"
 #include "tool/shovel.hpp"

@@ -15,6 +15,8 @@ trench_add_test(calibration_tests
 
 # register_doe driven in-process through CLI11 (no executable, no subprocess).
 trench_add_test(calibration_cmd_doe
-  SOURCES test_cmd_doe.cpp ${PROJECT_SOURCE_DIR}/apps/cmd_doe.cpp
-  LIBS trench_calibration CLI11::CLI11
+  SOURCES test_cmd_doe.cpp
+  LIBS trench_apps_core
   LABELS calibration)
+
+add_subdirectory(pipeline)

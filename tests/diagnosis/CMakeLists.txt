@@ -13,20 +13,20 @@ trench_add_test(test_diagnosis
 
 # [[effects]] in trench cases and `synthesize` end to end (a tiny trench run, no pictures): they
 # need the run command's library, which is built with VTK only.
-if(TARGET trench_apps_trench AND TARGET trench_viz)
+if(TARGET trench_apps AND TARGET trench_viz)
   trench_add_test(test_diagnosis_synthesize
     SOURCES test_synthesize.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
-    LIBS trench_apps_trench trench_viz trench_diagnosis
+    LIBS trench_apps trench_viz trench_diagnosis
     LABELS diagnosis)
   # the proof on concealed recordings (cases/concealed/): one no-effect recording at CI scale,
   # all of them under the `validation` label
   trench_add_test(test_diagnosis_concealed
     SOURCES test_concealed.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
-    LIBS trench_apps_trench trench_viz trench_diagnosis
+    LIBS trench_apps trench_viz trench_diagnosis
     LABELS diagnosis)
   trench_add_test(test_diagnosis_concealed_validation
     SOURCES test_concealed.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
-    LIBS trench_apps_trench trench_viz trench_diagnosis
+    LIBS trench_apps trench_viz trench_diagnosis
     LABELS validation)
   target_compile_definitions(test_diagnosis_concealed_validation PRIVATE TRENCH_VALIDATION=1)
 endif()

@@ -1,4 +1,4 @@
-// [[effects]] in a trench case (apps/trench_case.cpp) and `trench-simulation synthesize`
+// [[effects]] in a trench case (case_io/trench_case.cpp) and `trench-simulation synthesize`
 // (apps/cmd_synthesize.cpp) end to end on a tiny case: a 0.20 x 0.16 x 0.06 m bin of 10 mm
 // particles, a 70 mm shovel at 30 mm over 0.14 m of track, no pictures.
 #include <catch2/catch.hpp>
@@ -16,7 +16,7 @@
 #include <string>
 
 #include "apps/cmd_synthesize.hpp"
-#include "apps/trench_case.hpp"
+#include "case_io/trench_case.hpp"
 #include "diagnosis/effects.hpp"
 #include "diagnosis/recording.hpp"
 #include "tool/mesh.hpp"

@@ -1,8 +1,7 @@
 # libFuzzer harnesses (issue #23), built only with -DTRENCH_FUZZ=ON and clang (scripts/fuzz.sh).
-# One small file per reader; readers that live in apps/ are compiled from their sources (as the
-# tests in tests/apps do), once, into trench_fuzz_apps. Every target of the build carries -fsanitize=fuzzer-no-link,address,undefined
+# One small file per reader, linked with the reader's library (case_io/, calibration/pipeline/,
+# validation/). Every target of the build carries -fsanitize=fuzzer-no-link,address,undefined
 # (cmake/Sanitizers.cmake); the harnesses link with -fsanitize=fuzzer (libFuzzer's main).
-set(A ${PROJECT_SOURCE_DIR}/apps)
 function(trench_fuzz name)
   cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp ${F_SOURCES})
@@ -14,18 +13,12 @@ function(trench_fuzz name)
   set_property(GLOBAL APPEND PROPERTY TRENCH_FUZZ_TARGETS ${name})
 endfunction()
 
-# The readers that live in apps/ outside trench_apps_core, compiled once for all harnesses.
-add_library(trench_fuzz_apps STATIC ${A}/trench_case.cpp ${A}/lab_case.cpp ${A}/calibrate.cpp ${A}/calibrate_screen.cpp
-  ${A}/calibrate_cache.cpp ${A}/child_runs.cpp ${A}/validate.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp)
-target_link_libraries(trench_fuzz_apps PUBLIC trench_apps_core trench_lab trench_calibration trench_validation
-  trench_coupling trench_diagnosis)
-
-trench_fuzz(fuzz_scene LIBS trench_apps_core)
-trench_fuzz(fuzz_soil_bin_case LIBS trench_apps_core)
-trench_fuzz(fuzz_trench_case LIBS trench_fuzz_apps)
-trench_fuzz(fuzz_lab_case LIBS trench_fuzz_apps)
-trench_fuzz(fuzz_calibration_plan LIBS trench_fuzz_apps)
-trench_fuzz(fuzz_validation_plan LIBS trench_fuzz_apps)
+trench_fuzz(fuzz_scene LIBS trench_case_io)
+trench_fuzz(fuzz_soil_bin_case LIBS trench_case_io)
+trench_fuzz(fuzz_trench_case LIBS trench_case_io)
+trench_fuzz(fuzz_lab_case LIBS trench_case_io)
+trench_fuzz(fuzz_calibration_plan LIBS trench_calibration_pipeline)
+trench_fuzz(fuzz_validation_plan LIBS trench_validation_pipeline)
 trench_fuzz(fuzz_recording LIBS trench_diagnosis)
 trench_fuzz(fuzz_force_csv LIBS trench_diagnosis)
 trench_fuzz(fuzz_profiles_csv LIBS trench_diagnosis)

@@ -1,5 +1,5 @@
-// libFuzzer: the lab case reader (apps/lab_case.cpp, `trench-simulation lab aor|shear`).
-#include "apps/lab_case.hpp"
+// libFuzzer: the lab case reader (case_io/lab_case.cpp, `trench-simulation lab aor|shear`).
+#include "case_io/lab_case.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

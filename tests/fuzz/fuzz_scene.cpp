@@ -1,5 +1,5 @@
-// libFuzzer: the scene case reader (apps/scene_case.cpp, `trench-simulation scene`).
-#include "apps/scene_case.hpp"
+// libFuzzer: the scene case reader (case_io/scene_case.cpp, `trench-simulation scene`).
+#include "case_io/scene_case.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

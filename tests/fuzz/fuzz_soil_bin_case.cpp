@@ -1,5 +1,5 @@
-// libFuzzer: the soil-bin case reader (apps/soil_bin_case.cpp, `trench-simulation soil-bin`).
-#include "apps/soil_bin_case.hpp"
+// libFuzzer: the soil-bin case reader (case_io/soil_bin_case.cpp, `trench-simulation soil-bin`).
+#include "case_io/soil_bin_case.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,5 +1,5 @@
-// libFuzzer: the trench case reader (apps/trench_case.cpp, `trench-simulation run`).
-#include "apps/trench_case.hpp"
+// libFuzzer: the trench case reader (case_io/trench_case.cpp, `trench-simulation run`).
+#include "case_io/trench_case.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "apps/lab_case.hpp"
+#include "case_io/lab_case.hpp"
 #include "tests/support/bad_input.hpp"
 
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <random>
 
-#include "apps/lab_case.hpp"
+#include "case_io/lab_case.hpp"
 #include "lab/aor.hpp"
 #include "lab/fit.hpp"
 #include "lab/shear.hpp"

@@ -4,7 +4,7 @@
 
 #include <cstdio>
 
-#include "apps/lab_case.hpp"
+#include "case_io/lab_case.hpp"
 #include "lab/aor.hpp"
 #include "lab/shear.hpp"
 

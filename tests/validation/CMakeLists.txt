@@ -6,6 +6,10 @@ trench_add_test(earthmoving_tests
   LIBS trench_validation
   LABELS earthmoving)
 
+# `validate` (issue #6): the plan, the derived case texts, the comparison and its checks, and the
+# trench case's include, on synthetic summaries (no DEM).
+trench_add_test(validate_tests SOURCES test_validate.cpp test_bad_validation_plans.cpp LIBS trench_validation_pipeline)
+
 # `validate --quick` end to end (issue #6, a few minutes): labelled `validation`, so the default
 # suite leaves it out; `TRENCH_TEST_LABELS=validation bash scripts/setup.sh test` runs it.
 if(TARGET trench-simulation)

@@ -1,0 +1,124 @@
+#include "calibration/pipeline/lab_runs.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+namespace trench::calibration_pipeline {
+
+namespace fs = std::filesystem;
+
+double read_response(const fs::path& summary, const CalibrationPlan& plan) {
+  std::ifstream f(summary);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  const std::string& key = plan.response;
+  if (!j.contains(key)) throw std::runtime_error(summary.string() + ": no '" + key + "'");
+  const nlohmann::json& v = plan.response_at.empty() ? j[key] : j[key].value(plan.response_at, nlohmann::json());
+  if (!v.is_number())
+    throw std::runtime_error(summary.string() + ": no number '" + key + (plan.response_at.empty() ? "" : "' at '" + plan.response_at) + "'");
+  return v.get<double>();
+}
+
+namespace {
+
+fs::path run_dir_of(const PointJob& job, const fs::path& out_dir) { return out_dir / "runs" / job.hash; }
+
+// A cached run's outcome into its result (and the line calibrate prints for it).
+void take_cached(const PointJob& job, const runs::CacheEntry& c, const CalibrationPlan& plan, const fs::path& dir,
+                 PointResult& r) {
+  r.cached = true;
+  if (c.state == runs::CacheState::finished) {
+    r.response = read_response(dir / "out" / "summary.json", plan);
+    std::fprintf(stderr, "calibrate: %s: %s = %.6g (cached, %s)\n", job.label.c_str(), plan.response.c_str(), r.response,
+                 r.run_dir.c_str());
+  } else {
+    // a verification replicate that did not finish before: not re-run, left out of its mean again
+    r.error = c.error;
+    r.failed = true;
+    std::fprintf(stderr, "calibrate: %s did not finish before (cached, %s), left out of its mean: %s\n", job.label.c_str(),
+                 r.run_dir.c_str(), r.error.c_str());
+  }
+}
+
+}  // namespace
+
+std::vector<std::size_t> resolve_cached(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
+                                        const fs::path& out_dir, std::vector<PointResult>& res) {
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const fs::path dir = run_dir_of(jobs[i], out_dir);
+    res[i].run_dir = fs::relative(dir, out_dir).string();
+    const runs::CacheEntry c = runs::look_up(dir, jobs[i].may_fail);
+    if (c.state == runs::CacheState::none) todo.push_back(i);
+    else take_cached(jobs[i], c, plan, dir, res[i]);
+  }
+  return todo;
+}
+
+fs::path prepare_run_dir(const PointJob& job, const fs::path& out_dir) {
+  const fs::path dir = run_dir_of(job, out_dir);
+  runs::prepare(dir, job.case_text);
+  return dir;
+}
+
+bool mark_not_finished(const PointJob& job, PointResult& res, const fs::path& dir) {
+  if (!job.may_fail) return false;
+  res.failed = true;
+  res.error = runs::record_not_finished(dir);
+  std::fprintf(stderr, "calibrate: %s did not finish, left out of its mean: %s (%s)\n", job.label.c_str(), res.error.c_str(),
+               (dir / "log.txt").c_str());
+  return true;
+}
+
+void throw_if_failed(const std::vector<std::string>& failed) {
+  if (failed.empty()) return;
+  std::string m = "calibrate: " + std::to_string(failed.size()) + " DEM run(s) failed:";
+  for (const auto& f : failed) m += "\n  " + f;
+  throw std::runtime_error(m + "\n(the runs that finished are cached: rerun the same command to go on)");
+}
+
+std::vector<PointResult> run_lab_jobs(const std::vector<PointJob>& jobs, const CalibrationPlan& plan, const fs::path& out_dir,
+                                      int workers, const fs::path& exe) {
+  std::vector<PointResult> res(jobs.size());
+  std::vector<runs::CachedJob> cj;
+  for (const auto& job : jobs) {
+    const fs::path dir = run_dir_of(job, out_dir);
+    cj.push_back({job.label, dir, job.case_text,
+                  {"lab", plan.test, "--case", (dir / "case.toml").string(), "--out", (dir / "out").string(), "--no-pictures",
+                   "--threads", "1"},
+                  1.0, job.may_fail});
+  }
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < jobs.size(); ++i) res[i].run_dir = fs::relative(cj[i].dir, out_dir).string();
+  std::vector<runs::CachedRun> rr = runs::resolve_cached(cj, todo, [&](std::size_t i, const runs::CachedRun& r, const std::string&) {
+    runs::CacheEntry c;
+    c.state = r.state == runs::RunState::finished ? runs::CacheState::finished : runs::CacheState::not_finished;
+    c.error = r.error;
+    take_cached(jobs[i], c, plan, cj[i].dir, res[i]);
+  });
+  std::vector<std::string> failed;
+  runs::run_pending(exe, cj, todo, workers, rr, [&](std::size_t i, const runs::CachedRun& r, const std::string& progress) {
+    const fs::path& dir = cj[i].dir;
+    res[i].wall_seconds = r.wall_seconds;
+    if (r.state == runs::RunState::not_finished) {
+      res[i].failed = true;
+      res[i].error = r.error;
+      std::fprintf(stderr, "calibrate: %s did not finish, left out of its mean: %s (%s)\n", jobs[i].label.c_str(), r.error.c_str(),
+                   (dir / "log.txt").c_str());
+      return;
+    }
+    if (r.state == runs::RunState::failed) {
+      failed.push_back(jobs[i].label + " (" + (r.interrupted ? "interrupted, " : "") + "see " + (dir / "log.txt").string() + ")");
+      std::fprintf(stderr, "calibrate: %s %s (%s)\n", jobs[i].label.c_str(), r.interrupted ? "INTERRUPTED" : "FAILED", (dir / "log.txt").c_str());
+      return;
+    }
+    res[i].response = read_response(dir / "out" / "summary.json", plan);
+    std::fprintf(stderr, "calibrate: %s: %s = %.6g %s\n", jobs[i].label.c_str(), plan.response.c_str(), res[i].response,
+                 progress.c_str());
+  });
+  throw_if_failed(failed);
+  return res;
+}
+
+}  // namespace trench::calibration_pipeline

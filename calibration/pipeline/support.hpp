@@ -1,0 +1,41 @@
+#pragma once
+// Small helpers shared by the calibration pipeline's files (not part of its interface).
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "calibration/pipeline/calibrate.hpp"
+
+namespace trench::calibration_pipeline::detail {
+
+inline std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+// {key: natural value} of the plan's factors, in their order.
+inline nlohmann::ordered_json settings_json(const CalibrationPlan& plan, const std::vector<double>& v) {
+  nlohmann::ordered_json nat;
+  for (std::size_t j = 0; j < plan.factors.size(); ++j) nat[plan.factors[j].key] = v.at(j);
+  return nat;
+}
+
+// "key = value, ..." of a settings object, for the report's tables.
+inline std::string settings_text(const nlohmann::ordered_json& settings) {
+  std::string st;
+  for (const auto& [key, val] : settings.items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+  return st;
+}
+
+inline std::vector<double> natural_of(const CalibrationPlan& plan, const Eigen::VectorXd& coded) {
+  std::vector<double> v;
+  for (std::size_t j = 0; j < plan.factors.size(); ++j)
+    v.push_back(plan.factors[j].centre() + coded[static_cast<Eigen::Index>(j)] * plan.factors[j].half_range());
+  return v;
+}
+
+}  // namespace trench::calibration_pipeline::detail
