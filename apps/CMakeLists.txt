@@ -8,7 +8,7 @@ add_custom_target(trench_embedded DEPENDS ${EMBED_HDR})
 
 # Run plumbing shared by the subcommands (the case readers are case_io/, the run folders and the
 # run cache runs/), and `doe`, which needs no VTK (tests/calibration drives it in-process).
-add_library(trench_apps_core STATIC run_estimate.cpp progress.cpp summary.cpp xvfb_reexec.cpp cmd_doe.cpp)
+add_library(trench_apps_core STATIC xvfb_reexec.cpp cmd_doe.cpp)
 target_include_directories(trench_apps_core PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(trench_apps_core PUBLIC trench_case_io trench_runs trench_calibration trench_dem nlohmann_json::nlohmann_json
   CLI11::CLI11)
@@ -27,7 +27,7 @@ endif()
 add_library(trench_apps STATIC cmd_trench.cpp trench_pictures.cpp cmd_synthesize.cpp cmd_diagnose.cpp diagnose_pictures.cpp
   cmd_scene.cpp cmd_bench.cpp cmd_soil_bin.cpp soil_bin_pictures.cpp cmd_lab.cpp lab_pictures.cpp cmd_calibrate.cpp
   calibration_pictures.cpp cmd_validate.cpp)
-target_link_libraries(trench_apps PUBLIC trench_apps_core trench_coupling trench_diagnosis trench_calibration_pipeline
+target_link_libraries(trench_apps PUBLIC trench_apps_core trench_trench_job trench_coupling trench_diagnosis trench_calibration_pipeline
   trench_validation_pipeline trench_lab trench_viz CLI11::CLI11)
 if(TRENCH_WITH_MPI AND MPI_CXX_FOUND)
   target_link_libraries(trench_apps PUBLIC MPI::MPI_CXX)

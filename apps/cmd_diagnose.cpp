@@ -82,7 +82,7 @@ void build_bin(const dem::SoilBinSpec& spec, const fs::path& path, const char* w
 void run_candidate(const cases::TrenchCase& base, const std::string& source, const std::vector<diagnosis::EffectSetting>& settings,
                    const fs::path& bin, const fs::path& out_dir, const std::string& what, int& calls,
                    const std::function<void(const coupling::TrenchRun&, const coupling::TrenchResults&)>& take) {
-  TrenchJob job;
+  TrenchJob job = new_trench_job();
   job.c = base;
   job.c.soil_bin_file = bin.string();
   for (const auto& s : settings) job.c.effects.push_back(diagnosis::make_effect(s.name, s.params));

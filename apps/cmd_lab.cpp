@@ -11,9 +11,9 @@
 #include "apps/cmd_scene.hpp"   // exit_code()
 #include "case_io/lab_case.hpp"
 #include "apps/lab_pictures.hpp"
-#include "apps/progress.hpp"
+#include "runs/progress.hpp"
 #include "runs/run_output.hpp"
-#include "apps/summary.hpp"
+#include "runs/summary.hpp"
 
 namespace trench::apps {
 

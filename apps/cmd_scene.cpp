@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "apps/progress.hpp"
+#include "runs/progress.hpp"
 #include "runs/run_output.hpp"
 #include "case_io/scene_case.hpp"
-#include "apps/summary.hpp"
+#include "runs/summary.hpp"
 #include "dem/bonds.hpp"
 #include "trench_embedded_cases.hpp"
 

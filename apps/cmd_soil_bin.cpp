@@ -7,12 +7,12 @@
 #include <sstream>
 
 #include "apps/cmd_scene.hpp"   // exit_code()
-#include "apps/progress.hpp"
-#include "apps/run_estimate.hpp"
+#include "runs/progress.hpp"
+#include "runs/run_estimate.hpp"
 #include "runs/run_output.hpp"
 #include "case_io/soil_bin_case.hpp"
 #include "apps/soil_bin_pictures.hpp"
-#include "apps/summary.hpp"
+#include "runs/summary.hpp"
 #include "dem/soil_bin.hpp"
 
 #if __has_include("dem/bonds.hpp")

@@ -71,7 +71,7 @@ int run_synthesize(const SynthesizeOptions& o) {
   std::vector<diagnosis::Effect> added;
   for (const auto& t : o.effects) added.push_back(diagnosis::parse_effect(t));
 
-  TrenchJob job;
+  TrenchJob job = new_trench_job();
   job.source = read_text(o.case_path);
   cases::load_trench_case(o.case_path, job.c);
   if (o.threads > 0) job.c.spec.threads = o.threads;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "case_io/trench_case.hpp"
+#include "coupling/job/trench_job.hpp"
 #include "coupling/trench_run.hpp"
 
 namespace trench::apps {
@@ -33,23 +34,11 @@ struct TrenchOptions {
 // committed first (a --resume afterwards finds the run complete and returns 0).
 int run_trench(const TrenchOptions& o);
 
-// What `run` does once the case is read and the options applied; shared by `run` and
-// `synthesize` (apps/cmd_synthesize.cpp). The case's [[effects]] are applied once the bin is
-// built or loaded, before the run, and listed in summary.json under "effects"; a run with
-// effects cannot be resumed.
-struct TrenchJob {
-  cases::TrenchCase c;                 // loaded, overrides applied
-  std::string source;                  // the case text, written as case.toml
-  std::string out_dir = "out/trench";
-  bool resume = false;
-  bool pictures = true;
-  long long stop_after_steps = 0;      // as TrenchOptions
-  bool allow_large = false;
-  std::size_t parallel_min = 0;
-  int raise_at_output = 0;
-  // Called when the run is complete and measured, before its folder is written and committed,
-  // with the finished run, its results and the summary (as summary.json will hold it).
-  std::function<void(const coupling::TrenchRun&, const coupling::TrenchResults&, const nlohmann::json&)> on_finish;
-};
-int run_trench_job(const TrenchJob& job);
+// What `run` does once the case is read and the options applied (coupling/job/trench_job.hpp),
+// shared by `run`, `synthesize` and `diagnose`.
+using jobs::TrenchJob;
+using jobs::run_trench_job;
+// A job with what the command supplies: the embedded default shovel, the pictures
+// (apps/trench_pictures.hpp) and the re-exec under xvfb-run when there is no X display.
+TrenchJob new_trench_job();
 }  // namespace trench::apps

@@ -17,7 +17,7 @@
 #include <string>
 
 #include "apps/cmd_trench.hpp"
-#include "apps/run_estimate.hpp"
+#include "runs/run_estimate.hpp"
 #include "runs/run_output.hpp"
 #include "case_io/soil_bin_case.hpp"
 #include "dem/soil_bin.hpp"

@@ -1,4 +1,4 @@
-#include "apps/progress.hpp"
+#include "runs/progress.hpp"
 
 #include <unistd.h>
 

@@ -1,8 +1,8 @@
-#include "apps/summary.hpp"
+#include "runs/summary.hpp"
 
 #include "dem/terms/registry.hpp"
 
-namespace trench::apps {
+namespace trench {
 
 nlohmann::json simulation_summary(const dem::Simulation& sim) {
   nlohmann::json j;
@@ -59,4 +59,4 @@ nlohmann::json simulation_summary(const dem::Simulation& sim) {
   return j;
 }
 
-}  // namespace trench::apps
+}  // namespace trench

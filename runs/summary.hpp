@@ -5,6 +5,6 @@
 
 #include "dem/simulation.hpp"
 
-namespace trench::apps {
+namespace trench {
 nlohmann::json simulation_summary(const dem::Simulation& sim);
 }

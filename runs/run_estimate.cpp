@@ -1,4 +1,4 @@
-#include "apps/run_estimate.hpp"
+#include "runs/run_estimate.hpp"
 
 #include <cmath>
 #include <cstdio>
