@@ -29,10 +29,6 @@ add_library(trench_apps STATIC cmd_trench.cpp trench_pictures.cpp cmd_synthesize
   calibration_pictures.cpp cmd_validate.cpp)
 target_link_libraries(trench_apps PUBLIC trench_apps_core trench_trench_job trench_coupling trench_diagnosis trench_calibration_pipeline
   trench_validation_pipeline trench_lab trench_viz CLI11::CLI11)
-if(TRENCH_WITH_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(trench_apps PUBLIC MPI::MPI_CXX)
-  set_source_files_properties(cmd_calibrate.cpp PROPERTIES COMPILE_DEFINITIONS TRENCH_HAVE_MPI=1)
-endif()
 
 add_executable(trench-simulation main.cpp)
 target_link_libraries(trench-simulation PRIVATE trench_apps)

@@ -1,23 +1,17 @@
 #include "apps/cmd_calibrate.hpp"
 
-#include <chrono>
 #include <cstdio>
-#include <fcntl.h>
 #include <filesystem>
-#include <fstream>
-#include <unistd.h>
 
 #include "apps/calibration_pictures.hpp"
 #include "calibration/pipeline/calibrate.hpp"
 #include "calibration/pipeline/lab_runs.hpp"
+#include "calibration/pipeline/mpi_runs.hpp"
 #include "runs/child_runs.hpp"
 #include "apps/xvfb_reexec.hpp"
 #include "viz_offscreen/display.hpp"
 #include "apps/cmd_lab.hpp"
 
-#ifdef TRENCH_HAVE_MPI
-#include <mpi.h>
-#endif
 
 namespace trench::apps {
 
@@ -28,115 +22,6 @@ using namespace calibration_pipeline;
 namespace {
 
 namespace fs = std::filesystem;
-
-// One job in this process (an MPI worker rank): the same case file, output folder and code
-// (run_lab_aor / run_lab_shear, one thread, no pictures) as the child process `lab <test>`.
-// Its output goes to the run's log.txt.
-bool run_in_process(const PointJob& job, const CalibrationPlan& plan, const fs::path& out_dir, double& response) {
-  const fs::path dir = prepare_run_dir(job, out_dir);
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const int saved_out = ::dup(1), saved_err = ::dup(2);
-  const int log = ::open((dir / "log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (log >= 0) {
-    ::dup2(log, 1);
-    ::dup2(log, 2);
-    ::close(log);
-  }
-  bool ok = false;
-  try {
-    const std::string cs = (dir / "case.toml").string(), od = (dir / "out").string();
-    const int rc = plan.test == "aor" ? run_lab_aor(cs, od, 1, false) : run_lab_shear(cs, od, 1, false);
-    ok = rc == 0 && fs::exists(dir / "out" / "summary.json");
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-  }
-  std::fflush(stdout);
-  std::fflush(stderr);
-  ::dup2(saved_out, 1);
-  ::dup2(saved_err, 2);
-  ::close(saved_out);
-  ::close(saved_err);
-  if (ok) response = read_response(dir / "out" / "summary.json", plan);
-  return ok;
-}
-
-#ifdef TRENCH_HAVE_MPI
-bool launched_by_mpirun() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
-    if (std::getenv(v)) return true;
-  return false;
-}
-
-constexpr int kTagJob = 1, kTagResult = 2, kTagStop = 3;
-
-void send_string(const std::string& s, int dest, int tag) {
-  MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, dest, tag, MPI_COMM_WORLD);
-}
-
-// Rank 0: hands the jobs that are not cached to the worker ranks, one at a time each, and
-// gathers their responses. Results are in job order, whatever rank ran them.
-std::vector<PointResult> mpi_dispatch(const std::vector<PointJob>& jobs, const CalibrationPlan& plan,
-                                      const fs::path& out_dir, int size) {
-  std::vector<PointResult> res(jobs.size());
-  const std::vector<std::size_t> todo = resolve_cached(jobs, plan, out_dir, res);
-  std::size_t next = 0, done = 0;
-  std::vector<long long> on_rank(static_cast<std::size_t>(size), -1);
-  std::vector<std::string> failed;
-  auto hand_out = [&](int r) {
-    if (next >= todo.size()) return;
-    const std::size_t i = todo[next++];
-    on_rank[static_cast<std::size_t>(r)] = static_cast<long long>(i);
-    send_string(jobs[i].hash + "\n" + jobs[i].case_text, r, kTagJob);
-  };
-  for (int r = 1; r < size; ++r) hand_out(r);
-  while (done < todo.size()) {
-    double msg[3];   // ok, response, wall seconds
-    MPI_Status st;
-    MPI_Recv(msg, 3, MPI_DOUBLE, MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &st);
-    const int r = st.MPI_SOURCE;
-    const std::size_t i = static_cast<std::size_t>(on_rank[static_cast<std::size_t>(r)]);
-    ++done;
-    res[i].wall_seconds = msg[2];
-    if (msg[0] != 1.0) {
-      if (mark_not_finished(jobs[i], res[i], out_dir / res[i].run_dir)) {
-        hand_out(r);
-        continue;
-      }
-      failed.push_back(jobs[i].label + " (rank " + std::to_string(r) + ", see " + (out_dir / res[i].run_dir / "log.txt").string() + ")");
-    } else {
-      res[i].response = msg[1];
-      std::fprintf(stderr, "calibrate: [%zu/%zu] %s: %s = %.6g (%.0f s, rank %d)\n", done, todo.size(), jobs[i].label.c_str(),
-                   plan.response.c_str(), res[i].response, res[i].wall_seconds, r);
-    }
-    hand_out(r);
-  }
-  throw_if_failed(failed);
-  return res;
-}
-
-// Worker ranks: run jobs until told to stop.
-void mpi_worker(const CalibrationPlan& plan, const fs::path& out_dir) {
-  for (;;) {
-    MPI_Status st;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
-    int n = 0;
-    MPI_Get_count(&st, MPI_CHAR, &n);
-    std::string buf(static_cast<std::size_t>(n), '\0');
-    MPI_Recv(buf.data(), n, MPI_CHAR, 0, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-    if (st.MPI_TAG == kTagStop) return;
-    const auto nl = buf.find('\n');
-    PointJob job;
-    job.hash = buf.substr(0, nl);
-    job.case_text = buf.substr(nl + 1);
-    const auto t0 = std::chrono::steady_clock::now();
-    double response = 0;
-    const bool ok = run_in_process(job, plan, out_dir, response);
-    double msg[3] = {ok ? 1.0 : 0.0, response, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
-    MPI_Send(msg, 3, MPI_DOUBLE, 0, kTagResult, MPI_COMM_WORLD);
-  }
-}
-#endif
 
 // The first line and the summary of a calibration, the same on one machine and under MPI.
 void print_start(const std::string& plan_path, const CalibrationPlan& plan, const fs::path& out, const std::string& how) {
@@ -162,41 +47,18 @@ int run_calibrate(const std::string& plan_path, const std::string& out_dir, int 
   const int w = workers > 0 ? workers : plan.workers;
   const fs::path out(out_dir);
   fs::create_directories(out / "runs");
-#ifdef TRENCH_HAVE_MPI
-  // Under mpirun: rank 0 runs the pipeline and hands the DEM runs to ranks 1..N-1, one at a time
-  // each (the same case files, hashes and cache as on one machine, so the same results); DIR must
-  // be on a file system all ranks share.
-  if (launched_by_mpirun()) {
-    MPI_Init(nullptr, nullptr);
-    int rank = 0, size = 1;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
-    if (size > 1) {
-      int rc = 0;
-      if (rank == 0) {
-        print_start(plan_path, plan, out, "on " + std::to_string(size - 1) + " MPI worker rank(s)");
-        try {
-          print_summary(run_calibration(
-                            plan, out, [&](const std::vector<PointJob>& jobs) { return mpi_dispatch(jobs, plan, out, size); },
-                            pictures ? PictureFn(draw_calibration_pictures) : PictureFn()),
-                        out_dir);
-        } catch (const std::exception& e) {
-          std::fprintf(stderr, "error: %s\n", e.what());
-          rc = 1;
-        }
-        for (int r = 1; r < size; ++r) send_string("", r, kTagStop);
-      } else {
-        mpi_worker(plan, out);
-      }
-      MPI_Finalize();
-      return rc;
-    }
-    MPI_Finalize();
-  }
-#endif
+  const PictureFn pics = pictures ? PictureFn(draw_calibration_pictures) : PictureFn();
+  const int mpi_rc = run_calibration_under_mpi(
+      plan, out, pics,
+      [](const std::string& test, const std::string& case_path, const std::string& out_dir) {
+        return test == "aor" ? run_lab_aor(case_path, out_dir, 1, false) : run_lab_shear(case_path, out_dir, 1, false);
+      },
+      [&](const std::string& how) { print_start(plan_path, plan, out, how); },
+      [&](const nlohmann::ordered_json& j) { print_summary(j, out_dir); });
+  if (mpi_rc >= 0) return mpi_rc;
   print_start(plan_path, plan, out, std::to_string(w) + " at once");
   print_summary(run_calibration(plan, out, [&](const std::vector<PointJob>& jobs) { return run_lab_jobs(jobs, plan, out, w, runs::self_exe()); },
-                                pictures ? PictureFn(draw_calibration_pictures) : PictureFn()),
+                                pics),
                 out_dir);
   return 0;
 }
@@ -214,11 +76,7 @@ void register_calibrate(CLI::App& app) {
   sub->add_option("--out", *out, "output folder (its runs/ is the cache)");
   sub->add_option("--workers", *workers, "DEM runs at once (overrides the plan)")->check(CLI::Range(1, 256));
   sub->callback([=] {
-#ifdef TRENCH_HAVE_MPI
     const bool mpi = launched_by_mpirun();
-#else
-    const bool mpi = false;
-#endif
     if (*pictures && !mpi) {   // under mpirun a re-run would leave the MPI job: rank 0 then says why they were skipped
       std::string why;
       if (!viz::display_available(&why)) {
