@@ -9,11 +9,11 @@
 #include <sstream>
 
 #include "apps/cmd_scene.hpp"   // exit_code()
-#include "apps/lab_case.hpp"
+#include "case_io/lab_case.hpp"
 #include "apps/lab_pictures.hpp"
-#include "apps/progress.hpp"
-#include "apps/run_output.hpp"
-#include "apps/summary.hpp"
+#include "runs/progress.hpp"
+#include "runs/run_output.hpp"
+#include "runs/summary.hpp"
 
 namespace trench::apps {
 
