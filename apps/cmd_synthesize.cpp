@@ -31,13 +31,7 @@ namespace {
 // Offset of the synthetic bin's seed from the base's: seed = base + kSeedOffset + S.
 constexpr std::uint64_t kSeedOffset = 1000;
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw cases::CaseError(path + ": cannot open");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using cases::read_text;
 
 fs::path normal_abs(const fs::path& p) {
   fs::path a = fs::weakly_canonical(fs::absolute(p)).lexically_normal();

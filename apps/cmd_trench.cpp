@@ -34,13 +34,7 @@ void ensure_display() {
                            "set DISPLAY, or pass --no-pictures.");
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw cases::CaseError(path + ": cannot open");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using cases::read_text;
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "viz_offscreen/viz.hpp"
+#include "common/text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,11 +22,7 @@ bool soil_bin_display_available(std::string* why) { return viz::display_availabl
 
 namespace {
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using trench::text::fmt;
 
 }  // namespace
 

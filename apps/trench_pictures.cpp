@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "viz_offscreen/viz.hpp"
+#include "common/text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -48,11 +49,7 @@ std::vector<viz::MeshView> meshes_of(const PictureFrame& f) {
   return m;
 }
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using trench::text::fmt;
 
 }  // namespace
 

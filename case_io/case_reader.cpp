@@ -1,4 +1,8 @@
 #include "case_io/case_reader.hpp"
+
+#include <optional>
+
+#include "common/text.hpp"
 #include "case_io/toml_guard.hpp"
 
 #include <cmath>
@@ -20,14 +24,16 @@ std::string pos(const std::string& file, const toml::source_region& r) {
 using trench_toml::got_text;   // case_io/toml_guard.hpp
 }  // namespace
 
+std::string read_text(const std::string& path) {
+  if (auto t = trench::text::read_file(path)) return *t;
+  throw CaseError(path + ": cannot open");
+}
+
 toml::table parse_file(const std::string& path) {
   try {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot open it");
-    std::ostringstream text;
-    text << f.rdbuf();
-    if (f.bad()) throw std::runtime_error("read error");
-    const std::string t = text.str();
+    const std::optional<std::string> text = trench::text::read_file(path);
+    if (!text) throw std::runtime_error("cannot open or read it");
+    const std::string& t = *text;
     // toml++ 3.3.0 must not see what it cannot read safely (case_io/toml_guard.hpp)
     if (const std::string bad = trench_toml::guard(t); !bad.empty()) throw CaseError(path + ":" + bad);
     return toml::parse(t, path);

@@ -21,6 +21,9 @@ struct CaseError : std::runtime_error {
 // Parses a file; parse errors become CaseError with file:line:column.
 toml::table parse_file(const std::string& path);
 
+// A case file's bytes; CaseError "PATH: cannot open" when it cannot be read.
+std::string read_text(const std::string& path);
+
 // A top-level `include = "FILE"` (or a list; relative to `file`) merges those files under the
 // table, in order and recursively: tables are merged key by key, any other value of the including
 // file replaces the included one. Errors in included keys name the included file and line.

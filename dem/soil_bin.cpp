@@ -16,6 +16,7 @@
 #include "dem/timestep.hpp"
 
 #include "dem/bonds.hpp"
+#include "common/text.hpp"
 
 namespace dem {
 
@@ -92,11 +93,7 @@ void remove_from_state(Simulation::State& s, const std::vector<char>& drop) {
   s.contacts = std::move(keep);
 }
 
-std::string fmt(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string fmt(double v) { return trench::text::fmt(v, 17); }
 
 void summary_interaction(std::ostringstream& os, const std::string& key, const InteractionParams& p) {
   os << key << ".restitution = " << fmt(p.restitution) << "\n";

@@ -18,6 +18,7 @@
 
 #include "case_io/toml_guard.hpp"   // header-only, as toml++ itself
 #include "calibration/csv.hpp"
+#include "common/text.hpp"
 
 namespace diagnosis {
 
@@ -258,12 +259,8 @@ struct ConditionsFile {
 
 // A file's bytes (std::runtime_error when it cannot be read).
 std::string read_text(const fs::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error("cannot open it");
-  std::ostringstream s;
-  s << f.rdbuf();
-  if (f.bad()) throw std::runtime_error("read error");
-  return s.str();
+  if (auto t = trench::text::read_file(path.string())) return *t;
+  throw std::runtime_error("cannot open or read it");
 }
 
 // recording.toml parsed, or a RecordingError naming the file (missing, unreadable, syntax).

@@ -10,17 +10,14 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include "common/text.hpp"
 
 namespace diagnosis {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using trench::text::fmt;
 
 struct KeyInfo {
   const char* words;   // "draft force"

@@ -23,13 +23,7 @@ using namespace detail;
 
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw CaseError(path + ": cannot read");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using cases::read_text;
 
 std::string resolve(const std::string& plan, const std::string& rel) {
   return (fs::path(plan).parent_path() / rel).lexically_normal().string();

@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "validation/validate.hpp"
+#include "common/text.hpp"
 
 namespace trench::validation::detail {
 
@@ -26,12 +27,8 @@ inline std::string pct(double e) {
   std::snprintf(b, sizeof b, "%+.1f %%", 100 * e);
   return b;
 }
-inline std::string fmt(const char* f, double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+// n/a for a number not measured (NaN) or infinite
+inline std::string fmt(const char* f, double v) { return std::isfinite(v) ? trench::text::fmt(f, v) : "n/a"; }
 
 // The mean and the sample standard deviation of `x` (sd NaN below two values, mean NaN when empty;
 // a NaN in x makes both NaN).

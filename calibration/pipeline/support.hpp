@@ -8,14 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "calibration/pipeline/calibrate.hpp"
+#include "common/text.hpp"
 
 namespace trench::calibration_pipeline::detail {
 
-inline std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
+inline std::string fmt(double v) { return trench::text::fmt(v, 10); }
 
 // {key: natural value} of the plan's factors, in their order.
 inline nlohmann::ordered_json settings_json(const CalibrationPlan& plan, const std::vector<double>& v) {

@@ -28,13 +28,7 @@ namespace fs = std::filesystem;
 namespace trench::jobs {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw cases::CaseError(path + ": cannot open");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using cases::read_text;
 
 // The simulated run as the diagnosis sees it: the trace as synthesize records it, the surface at
 // the recording's stations, the draft per layer.
