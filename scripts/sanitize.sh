@@ -3,7 +3,7 @@
 # tests (issue #23). Not run by CI (its time is the lead's call; the wall times are in the README).
 #
 #   scripts/sanitize.sh address   gcc, -fsanitize=address,undefined (ASan + UBSan, LeakSanitizer
-#                                 on), -O1 -g1; every CTest test but the `validation` label and
+#                                 on), -O1 -g1; every CTest test but the `slow` label and
 #                                 the ones listed in $skip below; folder build-asan
 #   scripts/sanitize.sh thread    clang 14 with LLVM's OpenMP runtime (libomp) and its ThreadSanitizer
 #                                 tool, archer (libarcher.so); the OpenMP-heavy dem tests; folder
@@ -32,7 +32,7 @@ case "$mode" in
     cmake --build "$build" -j "$jobs"
     # Left out (and why): see the README's "Sanitizers" section.
     skip='^$'
-    sel=(-LE validation -E "$skip")
+    sel=(-LE slow -E "$skip")
     [ -n "${TRENCH_SAN_TESTS:-}" ] && sel=(-R "$TRENCH_SAN_TESTS")
     export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

@@ -2,8 +2,8 @@
 # One-step set-up on a fresh Debian 12 machine (root): installs the Debian packages that are
 # missing, configures and builds in Release, then
 #   scripts/setup.sh run    runs the main job on the embedded default case (out/demo)
-#   scripts/setup.sh test   runs the test suite through CTest (validation-labelled tests excluded;
-#                           TRENCH_TEST_LABELS=validation scripts/setup.sh test runs those)
+#   scripts/setup.sh test   runs the test suite through CTest (slow-labelled tests excluded;
+#                           TRENCH_TEST_LABELS=slow scripts/setup.sh test runs those)
 #   scripts/setup.sh build  only builds
 set -euo pipefail
 mode="${1:-run}"
@@ -39,7 +39,7 @@ case "$mode" in
   test)
     cd "$build"
     labels="${TRENCH_TEST_LABELS:-}"
-    if [ -n "$labels" ]; then sel=(-L "$labels"); else sel=(-LE validation); fi
+    if [ -n "$labels" ]; then sel=(-L "$labels"); else sel=(-LE slow); fi
     # viz tests render offscreen through an X server: xvfb-run provides one on headless machines
     xvfb-run -a -s "-screen 0 1920x1080x24" ctest --output-on-failure "${sel[@]}" -j "$jobs" --timeout 900
     ;;

@@ -15,10 +15,10 @@ if(NOT TARGET trench_apps)
   return()
 endif()
 # The trench run end to end (issue #4): a short trench in the default suite, and the embedded
-# default case (the README's main job, a few minutes) under the `validation` label.
+# default case (the README's main job, a few minutes) under the `slow` label.
 set(STUB ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp)
 trench_add_test(trench_e2e_tests SOURCES test_trench_e2e.cpp ${STUB} LIBS trench_apps)
-trench_add_test(trench_validation_tests SOURCES test_trench_e2e.cpp ${STUB} LIBS trench_apps LABELS validation)
+trench_add_test(trench_validation_tests SOURCES test_trench_e2e.cpp ${STUB} LIBS trench_apps LABELS slow)
 target_compile_definitions(trench_validation_tests PRIVATE TRENCH_VALIDATION=1)
 # a resumed trench run is byte-identical to an uninterrupted one (issue #23), and the run's
 # size estimate and file-system refusals

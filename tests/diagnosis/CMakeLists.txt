@@ -19,7 +19,7 @@ if(TARGET trench_apps AND TARGET trench_viz)
     LIBS trench_apps trench_viz trench_diagnosis
     LABELS diagnosis)
   # the proof on concealed recordings (cases/concealed/): one no-effect recording at CI scale,
-  # all of them under the `validation` label
+  # all of them under the `slow` label
   trench_add_test(test_diagnosis_concealed
     SOURCES test_concealed.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
     LIBS trench_apps trench_viz trench_diagnosis
@@ -27,6 +27,6 @@ if(TARGET trench_apps AND TARGET trench_viz)
   trench_add_test(test_diagnosis_concealed_validation
     SOURCES test_concealed.cpp ${PROJECT_SOURCE_DIR}/tests/support/exit_code_stub.cpp
     LIBS trench_apps trench_viz trench_diagnosis
-    LABELS validation)
+    LABELS slow)
   target_compile_definitions(test_diagnosis_concealed_validation PRIVATE TRENCH_VALIDATION=1)
 endif()
