@@ -31,15 +31,20 @@ void CellGrid::build(const std::vector<Vec3>& x, double cell_size, const Periodi
   h = cell_size;
   // keep the number of cells bounded (sparse or very spread systems): at most ~ 8 N + 64
   const double max_cells = 8.0 * static_cast<double>(n) + 64.0;
+  // counted in double and converted only once bounded: a particle far away (a fuzzed checkpoint
+  // put one at 1e14 cell sizes) must not overflow an int
   int cells_along[3];
   for (;;) {
-    double cells = 1;
+    double along[3], cells = 1;
     for (int k = 0; k < 3; ++k) {
-      const double ext = (mx[k] - mn[k]) / h;
-      cells_along[k] = wrap[k] ? std::max(1, static_cast<int>(std::floor(ext))) : static_cast<int>(std::floor(ext)) + 1;
-      cells *= cells_along[k];
+      const double ext = std::floor((mx[k] - mn[k]) / h);
+      along[k] = wrap[k] ? std::max(1.0, ext) : ext + 1;
+      cells *= along[k];
     }
-    if (cells <= max_cells) break;
+    if (cells <= max_cells) {
+      for (int k = 0; k < 3; ++k) cells_along[k] = static_cast<int>(along[k]);
+      break;
+    }
     h *= 1.26;
   }
   lo = mn;
@@ -63,9 +68,10 @@ void CellGrid::build(const std::vector<Vec3>& x, double cell_size, const Periodi
 }
 
 void CellGrid::cell_coords(const Vec3& p, int& cx, int& cy, int& cz) const {
-  cx = std::clamp(static_cast<int>((p.x() - lo.x()) / hc.x()), 0, nx - 1);
-  cy = std::clamp(static_cast<int>((p.y() - lo.y()) / hc.y()), 0, ny - 1);
-  cz = std::clamp(static_cast<int>((p.z() - lo.z()) / hc.z()), 0, nz - 1);
+  // clamped before the conversion (the same cell for every position in range; no overflow out of it)
+  cx = static_cast<int>(std::clamp((p.x() - lo.x()) / hc.x(), 0.0, static_cast<double>(nx - 1)));
+  cy = static_cast<int>(std::clamp((p.y() - lo.y()) / hc.y(), 0.0, static_cast<double>(ny - 1)));
+  cz = static_cast<int>(std::clamp((p.z() - lo.z()) / hc.z(), 0.0, static_cast<double>(nz - 1)));
 }
 
 void build_half_list(const ParticleStore& p, double skin, double margin, NeighborList& out, CellGrid& grid,
