@@ -4,7 +4,8 @@
 #
 #   scripts/sanitize.sh address   gcc, -fsanitize=address,undefined (ASan + UBSan, LeakSanitizer
 #                                 on), -O1 -g1; every CTest test but the `slow` label and
-#                                 the ones listed in $skip below; folder build-asan
+#                                 the whole-run tests listed in $skip below (TRENCH_SAN_ALL=1:
+#                                 those too); folder build-asan
 #   scripts/sanitize.sh thread    clang 14 with LLVM's OpenMP runtime (libomp) and its ThreadSanitizer
 #                                 tool, archer (libarcher.so); the OpenMP-heavy dem tests; folder
 #                                 build-tsan. libgomp (gcc's OpenMP) is not built with TSan, so a
@@ -30,8 +31,12 @@ case "$mode" in
     CC=gcc CXX=g++ cmake -S "$root" -B "$build" -G Ninja "${flags[@]}" "${launcher[@]}" -DTRENCH_SANITIZE=address \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
     cmake --build "$build" -j "$jobs"
-    # Left out (and why): see the README's "Sanitizers" section.
-    skip='^$'
+    # The unit tests: every test but the `slow` label and the whole-run tests below, each 20 s to
+    # 8 min in Release and 3-5 x that under ASan (a trench run end to end, its resume and
+    # file-system runs, an MPI calibration, a concealed diagnosis, the tiny lab tests, soil-bin
+    # determinism). TRENCH_SAN_ALL=1 runs those too.
+    skip='trench_e2e_|trench_resume_|calibrate_mpi_|concealed_ci_|run_replaces_|full_disk_|output_folder_that_|unwritable_output_|^tiny AoR|^tiny shear|generation is deterministic'
+    [ -n "${TRENCH_SAN_ALL:-}" ] && skip='^$'
     sel=(-LE slow -E "$skip")
     [ -n "${TRENCH_SAN_TESTS:-}" ] && sel=(-R "$TRENCH_SAN_TESTS")
     export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
