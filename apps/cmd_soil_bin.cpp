@@ -1,5 +1,6 @@
 #include "apps/cmd_soil_bin.hpp"
 
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -59,22 +60,10 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
   // folder checked for writing before the build, not after it
   check_soil_bin_fits(spec, 0.0, allow_large, "soil-bin");
   RunOutput out(out_dir);
-  std::unique_ptr<Progress> prog;
-  std::string stage;
-  auto on_progress = [&](const dem::SoilBinProgress& p) {
-    if (p.stage != stage) {
-      if (prog) prog->finish(p.time, p.stage_steps);
-      stage = p.stage;
-      char label[160];
-      std::snprintf(label, sizeof label, "soil-bin %s (%zu particles)", p.stage.c_str(), p.particles);
-      prog = std::make_unique<Progress>(label, p.max_steps * sim.params.dt);
-    }
-    // the fraction shown is of the stage's step cap; the stage ends earlier once it is quiet
-    prog->update(p.stage_steps * sim.params.dt, p.stage_steps);
-  };
-  const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds, on_progress);
-  if (prog) prog->finish(rep.stages.empty() ? 0.0 : rep.stages.back().steps * sim.params.dt,
-                         rep.stages.empty() ? 0 : rep.stages.back().steps);
+  SoilBinProgressLines lines("soil-bin ", "", sim.params.dt);
+  const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds, std::ref(lines));
+  lines.finish(rep.stages.empty() ? 0.0 : rep.stages.back().steps * sim.params.dt,
+               rep.stages.empty() ? 0 : rep.stages.back().steps);
   dem::save_soil_bin(out.file("soil_bin.bin").string(), sim, bonds, spec);
   nlohmann::json j;
   j["case"] = sc.path;

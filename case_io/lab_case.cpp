@@ -2,6 +2,9 @@
 
 #include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include "dem/terms/registry.hpp"
 
@@ -220,6 +223,24 @@ void load_lab_case(const std::string& path, LabCase& out, const std::string& nee
   r.finish();
   if (need == "aor" && !out.has_aor) throw CaseError(r.location("aor") + ": [lab] the case has no [lab.aor] table");
   if (need == "shear" && !out.has_shear) throw CaseError(r.location("shear") + ": [lab] the case has no [lab.shear] table");
+}
+
+void check_lab_case_text(const std::string& text, const std::string& need, const std::string& tag) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() / ("trench-" + tag + "-" + std::to_string(::getpid()) + "-" + need + ".toml");
+  {
+    std::ofstream f(tmp);
+    f << text;
+  }
+  std::error_code ec;
+  try {
+    LabCase lc;
+    load_lab_case(tmp.string(), lc, need);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  fs::remove(tmp, ec);
 }
 
 }  // namespace trench::cases

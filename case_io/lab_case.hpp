@@ -48,4 +48,8 @@ struct LabCase {
 // Reads the file; `need` = "aor", "shear" or "" (either): a missing [lab.<need>] is an error.
 void load_lab_case(const std::string& path, LabCase& out, const std::string& need = "");
 
+// Reads a lab case given as text (one a pipeline derived) exactly as its run will: through a
+// temporary file named after `tag`, removed afterwards. Throws what load_lab_case throws.
+void check_lab_case_text(const std::string& text, const std::string& need, const std::string& tag);
+
 }  // namespace trench::cases

@@ -333,20 +333,12 @@ std::string lab_run_text(const ValidationPlan& plan, const std::string& test, co
                 test.c_str(), verification && test == "shear" ? " (verification)" : "", layers[layer].name.c_str(), plan.trench_case.c_str(), 1e3 * ts.d(), base_path.c_str(), ratio,
                 replicate + 1);
   const std::string text = head + to_text(lab);
-  // it must be a valid lab case: write it where the base lives is not needed, the reader takes a path
-  const fs::path tmp = fs::temp_directory_path() / ("trench-validate-" + std::to_string(::getpid()) + "-" + test + ".toml");
-  {
-    std::ofstream o(tmp);
-    o << text;
-  }
+  // it must be a valid lab case
   try {
-    cases::LabCase lc;
-    cases::load_lab_case(tmp.string(), lc, test);
+    cases::check_lab_case_text(text, test, "validate");
   } catch (const std::exception& e) {
-    fs::remove(tmp);
     throw CaseError(plan.path + ": the " + test + " test of layer '" + layers[layer].name + "' is not a valid lab case: " + e.what());
   }
-  fs::remove(tmp);
   return text;
 }
 

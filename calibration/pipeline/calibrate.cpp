@@ -57,19 +57,11 @@ const KeyRule* rule_for(const std::string& key) {
 // Loads the case text as a lab case (through a temporary file), so a design point is checked
 // exactly as the DEM run will read it.
 void check_case_text(const std::string& text, const std::string& test, const std::string& what) {
-  const fs::path tmp = fs::temp_directory_path() / ("trench_calibrate_check_" + std::to_string(::getpid()) + ".toml");
-  {
-    std::ofstream f(tmp);
-    f << text;
-  }
   try {
-    cases::LabCase lc;
-    cases::load_lab_case(tmp.string(), lc, test);
+    cases::check_lab_case_text(text, test, "calibrate-check");
   } catch (const std::exception& e) {
-    fs::remove(tmp);
     throw CaseError(what + ": " + e.what());
   }
-  fs::remove(tmp);
 }
 
 }  // namespace

@@ -202,23 +202,15 @@ Bin set_up_bin(const TrenchJob& o, const cases::TrenchCase& c, const Work& w, de
                                     {"solid_fraction", L.solid_fraction}, {"mean_coordination", L.mean_coordination}});
     std::fprintf(stderr, "run: loaded soil bin %s (%zu particles)\n", c.soil_bin_file.c_str(), sim.particles.size());
   } else {
-    std::unique_ptr<Progress> prog;
-    std::string stage;
+    SoilBinProgressLines lines("soil bin: ", ", step cap", sim.params.dt, c.output.log_every);
     auto on_progress = [&](const dem::SoilBinProgress& p) {
-      if (p.stage != stage) {
-        if (prog) prog->finish(p.time, p.stage_steps);
-        stage = p.stage;
-        char label[160];
-        std::snprintf(label, sizeof label, "soil bin: %s (%zu particles, step cap)", p.stage.c_str(), p.particles);
-        prog = std::make_unique<Progress>(label, p.max_steps * sim.params.dt, c.output.log_every);
-      }
-      prog->update(p.stage_steps * sim.params.dt, p.stage_steps);
+      lines(p);
       if (g_stop) throw std::runtime_error("interrupted while building the soil bin (nothing to resume yet)");
     };
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const dem::SoilBinReport rep = dem::build_soil_bin(spec, sim, bonds, on_progress);
-    if (prog) prog->finish(sim.time, rep.settle_steps);
+    lines.finish(sim.time, rep.settle_steps);
     b.report = cases::soil_bin_report_json(spec, rep);
     std::fprintf(stderr, "run: soil bin built: %zu particles, dt = %.3g s, %zu bonds, %.1f s\n", rep.particles, rep.dt,
                  rep.bonds_active, rep.wall_seconds);
