@@ -10,6 +10,7 @@ add_library(trench_dem STATIC
   terms/damping_tsuji.cpp
   bonds.cpp
   soil_bin.cpp
+  soil_bin_file.cpp
   terms/registry.cpp)
 target_include_directories(trench_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -1,0 +1,176 @@
+// The soil bin's written forms (split from soil_bin.cpp, issue #22): the spec's physics summary
+// (the key lines a saved bin is checked against) and the soil-bin state file, save and load.
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "common/text.hpp"
+#include "dem/bonds.hpp"
+#include "dem/checkpoint.hpp"
+#include "dem/soil_bin.hpp"
+
+namespace dem {
+
+namespace {
+
+constexpr char kExtraMagic[8] = {'S', 'O', 'I', 'L', 'B', 'I', 'N', '1'};
+
+std::string fmt(double v) { return trench::text::fmt(v, 17); }
+
+void summary_interaction(std::ostringstream& os, const std::string& key, const InteractionParams& p) {
+  os << key << ".restitution = " << fmt(p.restitution) << "\n";
+  os << key << ".static_friction = " << fmt(p.static_friction) << "\n";
+  os << key << ".rolling_friction = " << fmt(p.rolling_friction) << "\n";
+  os << key << ".rolling_model = " << to_string(p.rolling_model) << "\n";
+  os << key << ".rolling_damping = " << fmt(p.rolling_damping) << "\n";
+  os << key << ".surface_energy = " << fmt(p.surface_energy) << "\n";
+  os << key << ".damping_model = " << (p.damping_rule == DampingRule::Edem ? "edem" : "exact") << "\n";
+  os << key << ".bond = " << (p.bond.enabled ? "true" : "false") << "\n";
+  if (p.bond.enabled) {
+    const BondParams& b = p.bond;
+    os << key << ".bond_normal_stiffness = " << fmt(b.normal_stiffness) << "\n";
+    os << key << ".bond_shear_stiffness = " << fmt(b.shear_stiffness) << "\n";
+    os << key << ".bond_normal_strength = " << fmt(b.normal_strength) << "\n";
+    os << key << ".bond_shear_strength = " << fmt(b.shear_strength) << "\n";
+    os << key << ".bond_disk_scale = " << fmt(b.disk_scale) << "\n";
+    os << key << ".bond_contact_radius_factor = " << fmt(b.contact_radius_factor) << "\n";
+    os << key << ".bond_break_on_separation = " << (b.break_on_separation ? "true" : "false") << "\n";
+    os << key << ".bond_stiffness_spread = " << fmt(b.stiffness_spread) << "\n";
+    os << key << ".bond_strength_spread = " << fmt(b.strength_spread) << "\n";
+  }
+}
+
+}  // namespace
+
+std::string soil_bin_spec_summary(const SoilBinSpec& spec) {
+  std::ostringstream os;
+  os << "length = " << fmt(spec.length) << "\n";
+  os << "width = " << fmt(spec.width) << "\n";
+  os << "depth = " << fmt(spec.depth) << "\n";
+  os << "steel.name = " << spec.steel.name << "\n";
+  os << "steel.density = " << fmt(spec.steel.density) << "\n";
+  os << "steel.shear_modulus = " << fmt(spec.steel.shear_modulus) << "\n";
+  os << "steel.youngs_modulus = " << fmt(spec.steel.youngs_modulus) << "\n";
+  os << "steel.poisson = " << fmt(spec.steel.poisson) << "\n";
+  if (spec.periodic_sides) os << "sides = periodic\n";   // written only when set: older states stay valid
+  os << "layers = " << spec.layers.size() << "\n";
+  for (std::size_t k = 0; k < spec.layers.size(); ++k) {
+    const SoilLayerSpec& L = spec.layers[k];
+    const std::string key = "layers." + std::to_string(k);
+    os << key << ".name = " << L.name << "\n";
+    os << key << ".top = " << fmt(L.top) << "\n";
+    os << key << ".bottom = " << fmt(L.bottom) << "\n";
+    os << key << ".material = " << L.soil.name << "\n";
+    os << key << ".density = " << fmt(L.soil.density) << "\n";
+    os << key << ".shear_modulus = " << fmt(L.soil.shear_modulus) << "\n";
+    os << key << ".youngs_modulus = " << fmt(L.soil.youngs_modulus) << "\n";
+    os << key << ".poisson = " << fmt(L.soil.poisson) << "\n";
+    os << "gen." << key << ".moisture = " << fmt(L.moisture) << "\n";
+    summary_interaction(os, key + ".soil_soil", L.soil_soil);
+    summary_interaction(os, key + ".soil_steel", L.soil_steel);
+  }
+  for (const auto& c : spec.cross) summary_interaction(os, "cross." + c.a + "-" + c.b, c.params);
+  os << "gravity = " << fmt(spec.gravity.x()) << " " << fmt(spec.gravity.y()) << " " << fmt(spec.gravity.z()) << "\n";
+  os << "dt = " << fmt(spec.dt) << "\n";
+  os << "rayleigh_fraction = " << fmt(spec.rayleigh_fraction) << "\n";
+  os << "skin = " << fmt(spec.skin) << "\n";
+  os << "max_impact_velocity = " << fmt(spec.max_impact_velocity) << "\n";
+  os << "gen.particle_diameter_mean = " << fmt(spec.diameter_mean) << "\n";
+  os << "gen.particle_diameter_std = " << fmt(spec.diameter_std) << "\n";
+  os << "gen.truncation = " << fmt(spec.truncation) << "\n";
+  os << "gen.coarse_grain_diameter = " << fmt(spec.coarse_grain_diameter) << "\n";
+  os << "gen.seed = " << spec.seed << "\n";
+  os << "gen.threads = " << spec.threads << "\n";
+  os << "gen.lattice_gap = " << fmt(spec.lattice_gap) << "\n";
+  os << "gen.packing_estimate = " << fmt(spec.packing_estimate) << "\n";
+  os << "gen.overfill_height = " << fmt(spec.overfill_height) << "\n";
+  os << "gen.settle_ke_per_particle = " << fmt(spec.settle_ke_per_particle) << "\n";
+  os << "gen.settle_speed = " << fmt(spec.settle_speed) << "\n";
+  os << "gen.settle_max_steps = " << spec.settle_max_steps << "\n";
+  os << "gen.check_every = " << spec.check_every << "\n";
+  os << "gen.resettle_time = " << fmt(spec.resettle_time) << "\n";
+  os << "gen.relax_time = " << fmt(spec.relax_time) << "\n";
+  os << "gen.form_bonds = " << (spec.form_bonds ? "true" : "false") << "\n";
+  os << "gen.settle_surface_energy_factor = " << fmt(spec.settle_surface_energy_factor) << "\n";
+  os << "gen.settle_friction_factor = " << fmt(spec.settle_friction_factor) << "\n";
+  os << "gen.settle_rolling_friction_factor = " << fmt(spec.settle_rolling_friction_factor) << "\n";
+  os << "gen.settle_gravity_factor = " << fmt(spec.settle_gravity_factor) << "\n";
+  return os.str();
+}
+
+namespace {
+void put_str(std::string& b, const std::string& s) {
+  const std::uint64_t n = s.size();
+  b.append(reinterpret_cast<const char*>(&n), sizeof n);
+  b.append(s);
+}
+std::string get_str(const std::string& b, std::size_t& pos, const std::string& path) {
+  std::uint64_t n;
+  if (pos + sizeof n > b.size()) throw CheckpointError(path + ": truncated soil-bin section");
+  std::memcpy(&n, b.data() + pos, sizeof n);
+  pos += sizeof n;
+  if (n > b.size() - pos) throw CheckpointError(path + ": truncated soil-bin section");
+  std::string s = b.substr(pos, n);
+  pos += n;
+  return s;
+}
+std::map<std::string, std::string> physics_lines(const std::string& text) {
+  std::map<std::string, std::string> m;
+  std::istringstream is(text);
+  std::string line;
+  while (std::getline(is, line)) {
+    if (line.rfind("gen.", 0) == 0) continue;
+    const auto eq = line.find(" = ");
+    if (eq == std::string::npos) continue;
+    m[line.substr(0, eq)] = line.substr(eq + 3);
+  }
+  return m;
+}
+}  // namespace
+
+void save_soil_bin(const std::string& path, const Simulation& sim, const BondModel* bonds, const SoilBinSpec& spec) {
+  std::string extra(kExtraMagic, 8);
+  put_str(extra, soil_bin_spec_summary(spec));
+  std::string bond_state;
+  bool has = false;
+  if (bonds) {
+    bond_state = bonds->serialize();
+    has = true;
+  }
+  extra.push_back(has ? 1 : 0);
+  put_str(extra, bond_state);
+  write_checkpoint(path, "soil-bin", sim, extra);
+}
+
+SoilBinFileInfo load_soil_bin(const std::string& path, const SoilBinSpec& spec, Simulation& sim, BondModel* bonds) {
+  setup_soil_bin(spec, sim);
+  const std::string extra = read_checkpoint(path, "soil-bin", sim);
+  if (extra.size() < 9 || std::memcmp(extra.data(), kExtraMagic, 8) != 0)
+    throw CheckpointError(path + ": the soil-bin section is missing or of another version");
+  std::size_t pos = 8;
+  SoilBinFileInfo info;
+  info.spec_summary = get_str(extra, pos, path);
+  if (pos >= extra.size()) throw CheckpointError(path + ": truncated soil-bin section");
+  info.had_bonds = extra[pos++] != 0;
+  const std::string bond_state = get_str(extra, pos, path);
+  if (pos != extra.size()) throw CheckpointError(path + ": trailing data in the soil-bin section");
+  // the physics must be the one the file was built with
+  const auto stored = physics_lines(info.spec_summary), now = physics_lines(soil_bin_spec_summary(spec));
+  for (const auto& [k, v] : stored) {
+    auto it = now.find(k);
+    if (it == now.end())
+      throw SoilBinError(path + ": built with " + k + " = " + v + ", which the case does not have");
+    if (it->second != v)
+      throw SoilBinError(path + ": built with " + k + " = " + v + ", the case has " + it->second);
+  }
+  for (const auto& [k, v] : now)
+    if (!stored.count(k)) throw SoilBinError(path + ": the case has " + k + " = " + v + ", the file does not");
+  if (bonds) {
+    if (!info.had_bonds) throw SoilBinError(path + ": the file holds no bond state");
+    bonds->deserialize(bond_state);
+  }
+  return info;
+}
+
+}  // namespace dem
