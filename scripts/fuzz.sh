@@ -11,6 +11,7 @@
 # Environment: TRENCH_FUZZ_BUILD_DIR (default build-fuzz), TRENCH_JOBS (build jobs, default 2),
 # TRENCH_FUZZ_OUT (corpora, crashes and logs; default build-fuzz/fuzz-out), TRENCH_FUZZ_RUNS (stop a
 # harness after this many executions, e.g. 1000000, as well as after SECONDS; default: time only),
+# TRENCH_FUZZ_MAX_LEN (the longest input, default 65536 bytes, 4096 for meshes),
 # TRENCH_FUZZ_SAN=undefined (fuzz with UBSan only, in build-fuzz-ubsan, then replay the whole corpus
 # once under ASan+UBSan+LeakSanitizer in build-fuzz: for the OBJ reader, where assimp 5.2.5 fills a
 # 16 MB buffer for every file and ASan's page faults on it cut the rate to ~130 a second).
@@ -88,6 +89,7 @@ for name in "${all[@]}"; do
   runs_opt=()
   [ -n "${TRENCH_FUZZ_RUNS:-}" ] && runs_opt=(-runs="$TRENCH_FUZZ_RUNS")
   case "$name" in fuzz_mesh_*) maxlen=4096 ;; esac
+  maxlen="${TRENCH_FUZZ_MAX_LEN:-$maxlen}"
   ( cd "$out" && OMP_NUM_THREADS=1 ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 \
       UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       "$build/fuzz/$name" -max_total_time="$secs" "${runs_opt[@]}" -timeout=10 -rss_limit_mb=4096 \
