@@ -56,9 +56,9 @@ seed() {
     fuzz_soil_bin_case) cp "$root"/cases/soil_bin_*.toml "$dir"/ ;;
     fuzz_trench_case) cp "$root"/cases/trench_*.toml "$root"/cases/validation/trench_quick.toml "$dir"/ ;;
     fuzz_lab_case) cp "$root"/cases/lab/*.toml "$dir"/ ;;
-    fuzz_calibration_plan) for f in "$root"/cases/calibration/*.toml; do grep -q '^\[calibration\]' "$f" && cp "$f" "$dir"/; done
+    fuzz_calibration_plan) for f in "$root"/cases/calibration/*.toml; do if grep -q '^\[calibration\]' "$f"; then cp "$f" "$dir"/; fi; done
                            cp "$root"/tests/apps/calibrate_mpi/plan.toml "$dir"/mpi_plan.toml ;;
-    fuzz_validation_plan) for f in "$root"/cases/validation/*.toml; do grep -q '^\[validation\]' "$f" && cp "$f" "$dir"/; done ;;
+    fuzz_validation_plan) for f in "$root"/cases/validation/*.toml; do if grep -q '^\[validation\]' "$f"; then cp "$f" "$dir"/; fi; done ;;
     fuzz_recording) for r in "$root"/cases/concealed/rec_0[1-3] "$root"/cases/field_paper; do cp "$r"/recording.toml "$dir/$(basename "$r").toml"; done ;;
     fuzz_force_csv|fuzz_profiles_csv)
       local f=${name#fuzz_}; f=${f%_csv}.csv
