@@ -535,6 +535,13 @@ void write_file(const fs::path& p, const std::string& text) {
 
 // ---------------------------------------------------------------------------------------------
 
+std::vector<StationProfile> read_profiles_csv(const fs::path& path, const Conditions& c,
+                                              const std::string& stations_ref) {
+  return read_profiles(path, c, stations_ref);
+}
+
+std::vector<LabRow> read_lab_csv(const fs::path& path) { return read_lab(path); }
+
 Recording load_recording(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail(dir.string() + ": not a recording folder (no such directory)");
   if (is_scalar_recording(dir))
@@ -544,8 +551,8 @@ Recording load_recording(const fs::path& dir) {
   const ConditionsFile cf = read_conditions(dir / "recording.toml");
   rec.conditions = cf.c;
   rec.force = read_force(dir / "force.csv", rec.conditions, cf.where.at("data_zone_m"));
-  rec.profiles = read_profiles(dir / "profiles.csv", rec.conditions, cf.where.at("stations_m"));
-  if (fs::exists(dir / "lab.csv")) rec.lab = read_lab(dir / "lab.csv");
+  rec.profiles = read_profiles_csv(dir / "profiles.csv", rec.conditions, cf.where.at("stations_m"));
+  if (fs::exists(dir / "lab.csv")) rec.lab = read_lab_csv(dir / "lab.csv");
   return rec;
 }
 
@@ -729,7 +736,7 @@ ScalarRecording load_scalar_recording(const fs::path& dir) {
     }
     s.finish();   // an sd for a quantity that is not given is an unknown key here
   }
-  if (fs::exists(dir / "lab.csv")) out.lab = read_lab(dir / "lab.csv");
+  if (fs::exists(dir / "lab.csv")) out.lab = read_lab_csv(dir / "lab.csv");
   for (const char* f : {"force.csv", "profiles.csv"})
     if (fs::exists(dir / f))
       fail((dir / f).string() + ": a scalar recording (recording.toml has [scalars]) takes no " + f +

@@ -121,6 +121,14 @@ void validate_recording(const Recording& rec);
 // not empty.
 void write_recording(const Recording& rec, const std::filesystem::path& dir);
 
+// The readers of a recording's two CSV files on their own, as load_recording calls them (the
+// fuzz harnesses call them directly, so that one execution does not parse the whole folder).
+// read_profiles_csv checks its rows against the stations of c; stations_ref names the
+// recording.toml key the stations came from in its errors. Both throw RecordingError.
+std::vector<StationProfile> read_profiles_csv(const std::filesystem::path& path, const Conditions& c,
+                                              const std::string& stations_ref);
+std::vector<LabRow> read_lab_csv(const std::filesystem::path& path);
+
 // Number of the profile belonging to station x (within limits::kStationTolerance), or -1.
 int find_station(const Recording& rec, double station_x);
 

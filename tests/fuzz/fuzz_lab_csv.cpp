@@ -1,23 +1,13 @@
-// libFuzzer: lab.csv of a recording (diagnosis/recording.cpp, on calibration/csv.cpp). The other
-// files of the folder are those of a valid recording (cases/concealed/rec_01, plus the field
-// paper's lab.csv where lab.csv is not the fuzzed file).
+// libFuzzer: lab.csv of a recording (diagnosis::read_lab_csv, the reader load_recording and
+// load_scalar_recording call, on calibration/csv.cpp). One execution parses only the fuzzed file,
+// not the whole folder (which ran at about 370 executions a second, most of it in force.csv).
 #include "diagnosis/recording.hpp"
 #include "fuzz_support.hpp"
 
-namespace fs = std::filesystem;
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const fs::path dir = [] {
-    const fs::path d = fuzz_support::scratch() / "rec_lab";
-    fs::create_directories(d);
-    for (const char* f : {"recording.toml", "force.csv", "profiles.csv"})
-      fs::copy_file(fuzz_support::scratch() / "cases/concealed/rec_01" / f, d / f, fs::copy_options::overwrite_existing);
-    fs::copy_file(fuzz_support::scratch() / "cases/field_paper/lab.csv", d / "lab.csv", fs::copy_options::overwrite_existing);
-    return d;
-  }();
-  fuzz_support::put("rec_lab/lab.csv", data, size);
+  const std::string path = fuzz_support::put("rec_lab/lab.csv", data, size);
   try {
-    (void)diagnosis::load_recording(dir);
+    (void)diagnosis::read_lab_csv(path);
   } catch (const diagnosis::RecordingError&) {
   }
   return 0;

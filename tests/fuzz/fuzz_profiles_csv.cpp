@@ -1,23 +1,16 @@
-// libFuzzer: profiles.csv of a recording (diagnosis/recording.cpp, on calibration/csv.cpp). The other
-// files of the folder are those of a valid recording (cases/concealed/rec_01, plus the field
-// paper's lab.csv where lab.csv is not the fuzzed file).
+// libFuzzer: profiles.csv of a recording (diagnosis::read_profiles_csv, the reader load_recording
+// calls, on calibration/csv.cpp). The stations it is checked against are those of a valid
+// recording (cases/concealed/rec_01), read once: one execution parses only the fuzzed file, not
+// the whole folder (which ran at about 370 executions a second, most of it in force.csv).
 #include "diagnosis/recording.hpp"
 #include "fuzz_support.hpp"
 
-namespace fs = std::filesystem;
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const fs::path dir = [] {
-    const fs::path d = fuzz_support::scratch() / "rec_profiles";
-    fs::create_directories(d);
-    for (const char* f : {"recording.toml", "force.csv", "profiles.csv"})
-      fs::copy_file(fuzz_support::scratch() / "cases/concealed/rec_01" / f, d / f, fs::copy_options::overwrite_existing);
-    fs::copy_file(fuzz_support::scratch() / "cases/field_paper/lab.csv", d / "lab.csv", fs::copy_options::overwrite_existing);
-    return d;
-  }();
-  fuzz_support::put("rec_profiles/profiles.csv", data, size);
+  static const diagnosis::Conditions conditions =
+      diagnosis::load_recording(fuzz_support::scratch() / "cases/concealed/rec_01").conditions;
+  const std::string path = fuzz_support::put("rec_profiles/profiles.csv", data, size);
   try {
-    (void)diagnosis::load_recording(dir);
+    (void)diagnosis::read_profiles_csv(path, conditions, "recording.toml [conditions] stations_m");
   } catch (const diagnosis::RecordingError&) {
   }
   return 0;
