@@ -39,6 +39,86 @@ std::pair<int, int> contour_axes(const calibration::FitResult& fit) {
   return {lin.at(0).second, lin.at(1).second};
 }
 
+namespace {
+
+// An envelope calibration (calibration.json "mode": "envelope"): envelope.png, each layer's target
+// line tau = c + sigma tan(phi), the fit's prediction at its solution and the DEM's verified means
+// (whiskers +- sd), and the direct route's verification when there is one.
+CalibrationPictures draw_envelope_pictures(const fs::path& dir, const ordered_json& j) {
+  CalibrationPictures out;
+  try {
+    viz::PlotSpec p;
+    p.title = "Shear strength envelope: targets, fit at each solution, DEM verification (mean +- sd)";
+    p.xlabel = "normal stress [kPa]";
+    p.ylabel = "shear strength [kPa]";
+    const viz::Rgb colours[] = {{170, 0, 60}, {0, 110, 60}, {50, 70, 170}};
+    std::vector<double> sigma;
+    for (const auto& v : j.at("envelope_kPa")) sigma.push_back(v.get<double>());
+    std::size_t L = 0;
+    auto whiskered = [&](const ordered_json& s, const std::string& name, viz::Rgb col, float width) {
+      viz::PlotSeries pts{name, sigma, {}}, wh{"", {}, {}};
+      for (std::size_t m = 0; m < sigma.size(); ++m) {
+        const double y = s.at("verified")[m].get<double>();
+        pts.y.push_back(y);
+        if (s["verified_sd"].is_array()) {
+          const double e = s["verified_sd"][m].get<double>();
+          wh.x.insert(wh.x.end(), {sigma[m], sigma[m]});
+          wh.y.insert(wh.y.end(), {y - e, y + e});
+        }
+      }
+      pts.style = viz::PlotSeries::Style::Points;
+      pts.colour = col;
+      pts.width = width;
+      if (!wh.x.empty()) {
+        wh.style = viz::PlotSeries::Style::Segments;
+        wh.colour = col;
+        p.series.push_back(wh);
+      }
+      p.series.push_back(pts);
+    };
+    for (const auto& s : j.at("solutions")) {
+      const viz::Rgb col = colours[L++ % 3];
+      const std::string layer = s.at("layer").get<std::string>();
+      const auto& t = s.at("target");
+      viz::PlotSeries line{"", {}, {}};
+      if (t.contains("cohesion_kPa")) {
+        const double c = t["cohesion_kPa"].get<double>(), tp = std::tan(t["friction_angle_deg"].get<double>() * M_PI / 180);
+        line.name = layer + " target: c " + fmtg("%.3g", c) + " kPa, phi " + fmtg("%.3g", t["friction_angle_deg"].get<double>()) + " deg";
+        line.x = {0.0, sigma.back()};
+        line.y = {c, c + sigma.back() * tp};
+      } else {
+        line.name = layer + " target points";
+        line.x = sigma;
+        for (const auto& v : t.at("shear_strength_kPa")) line.y.push_back(v.get<double>());
+      }
+      line.colour = col;
+      p.series.push_back(line);
+      viz::PlotSeries pred{layer + " fit at the solution", sigma, {}};
+      for (const auto& v : s.at("predicted")) pred.y.push_back(v.get<double>());
+      pred.style = viz::PlotSeries::Style::Points;
+      pred.colour = kGrey;
+      pred.width = 1.5f;
+      p.series.push_back(pred);
+      whiskered(s, layer + " DEM (c " + fmtg("%.3g", s["verified_line"]["cohesion_kPa"].get<double>()) + " kPa, phi " +
+                       fmtg("%.3g", s["verified_line"]["friction_angle_deg"].get<double>()) + " deg)", col, 2.5f);
+    }
+    if (j.contains("direct") && j["direct"].is_object())
+      for (const auto& s : j["direct"]["solutions"]) whiskered(s, s.at("layer").get<std::string>() + " direct route, DEM", kBlack, 1.8f);
+    p.x_range = std::make_pair(0.0, 1.05 * sigma.back());
+    p.width = 1200;
+    p.height = 800;
+    p.path = dir / "envelope.png";
+    viz::render_plot(p);
+    out.files.push_back("envelope.png");
+  } catch (const std::exception& e) {
+    out.skipped = std::string("rendering failed: ") + e.what();
+    out.files.clear();
+  }
+  return out;
+}
+
+}  // namespace
+
 CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered_json& j, const calibration::FitResult& fit) {
   CalibrationPictures out;
   std::string why;
@@ -47,6 +127,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
                   "`xvfb-run -a` (package xvfb) or with DISPLAY set.";
     return out;
   }
+  if (j.value("mode", std::string()) == "envelope") return draw_envelope_pictures(dir, j);
   try {
     const std::string response = j.at("response").get<std::string>();
     const std::string test = j.at("test").get<std::string>();

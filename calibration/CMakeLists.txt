@@ -10,6 +10,7 @@ add_library(trench_calibration STATIC
   regression.cpp
   screening.cpp
   inverse.cpp
+  envelope_solve.cpp
   refinement.cpp
   direct_search.cpp
   doe_report.cpp)

@@ -89,7 +89,21 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   if (p.design != "ccd" && p.design != "bbd") r.fail("design", "\"ccd\" or \"bbd\"");
   p.centre_points = r.integer_in("centre_points", p.centre_points, 1, 10, "the pure error needs replicates");
   double normal_stress_kPa = 0;
-  if (p.test == "shear") {
+  if (p.test != "shear" && r.has("envelope_kPa")) r.fail("envelope_kPa", "a shear plan (test = \"shear\") for a strength envelope");
+  if (p.test == "shear" && r.has("envelope_kPa")) {
+    if (r.has("normal_stress_kPa"))
+      r.fail("normal_stress_kPa", "no normal_stress_kPa beside envelope_kPa (one response, or the envelope's)");
+    p.envelope_kPa = r.numbers("envelope_kPa", {});
+    if (p.envelope_kPa.size() < 2 || p.envelope_kPa.size() > 8) r.fail("envelope_kPa", "2 to 8 normal stresses in kPa");
+    for (std::size_t m = 0; m < p.envelope_kPa.size(); ++m) {
+      const double v = p.envelope_kPa[m];
+      if (!(std::isfinite(v) && v > 0 && v <= 1e4) || (m > 0 && !(v > p.envelope_kPa[m - 1])))
+        r.fail("envelope_kPa", "strictly increasing normal stresses in (0, 1e4] kPa");
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", v);
+      p.envelope_keys.push_back(b);
+    }
+  } else if (p.test == "shear") {
     normal_stress_kPa = r.positive("normal_stress_kPa", 100.0);
     char b[32];
     std::snprintf(b, sizeof b, "%g", normal_stress_kPa);
@@ -136,8 +150,29 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     CalibrationTarget tg;
     tg.layer = tr.string("layer");
     if (tg.layer != "surface" && tg.layer != "middle" && tg.layer != "deep") tr.fail("layer", "\"surface\", \"middle\" or \"deep\"");
-    tg.value = tr.number("value");
-    if (!std::isfinite(tg.value)) tr.fail("value", "a finite target");
+    if (!p.envelope()) {
+      tg.value = tr.number("value");
+      if (!std::isfinite(tg.value)) tr.fail("value", "a finite target");
+    } else {
+      const char* both = "cohesion_kPa and friction_angle_deg, or shear_strength_kPa (one per envelope_kPa), for an envelope plan";
+      if (tr.has("value")) tr.fail("value", both);
+      const bool line = tr.has("cohesion_kPa") || tr.has("friction_angle_deg");
+      if (line == tr.has("shear_strength_kPa")) tr.fail(line ? "shear_strength_kPa" : "cohesion_kPa", both);
+      if (line) {
+        tg.cohesion_kPa = tr.non_negative("cohesion_kPa", -1);
+        if (!(tg.cohesion_kPa >= 0)) tr.fail("cohesion_kPa", "a cohesion >= 0 kPa (with friction_angle_deg)");
+        tg.friction_angle_deg = tr.number("friction_angle_deg");
+        if (!(tg.friction_angle_deg >= 0 && tg.friction_angle_deg < 70)) tr.fail("friction_angle_deg", "a friction angle in [0, 70) degrees");
+        for (double sg : p.envelope_kPa) tg.envelope.push_back(tg.cohesion_kPa + sg * std::tan(tg.friction_angle_deg * M_PI / 180));
+        if (!(tg.envelope.front() > 0)) tr.fail("cohesion_kPa", "a line with a strength > 0 at every envelope stress");
+      } else {
+        tg.envelope = tr.numbers("shear_strength_kPa", {});
+        if (tg.envelope.size() != p.envelope_kPa.size())
+          tr.fail("shear_strength_kPa", std::to_string(p.envelope_kPa.size()) + " strengths in kPa, one per envelope_kPa");
+        for (double v : tg.envelope)
+          if (!(std::isfinite(v) && v > 0)) tr.fail("shear_strength_kPa", "strengths > 0 kPa, one per envelope_kPa");
+      }
+    }
     tr.finish();
     p.targets.push_back(tg);
   }
@@ -228,6 +263,12 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     }
     ar.finish();
   }
+  if (p.envelope()) {
+    const char* one = " (it is for one response; an envelope plan has one per normal stress)";
+    if (p.refine_steps > 0) r.fail("refine_steps", std::string("0 with envelope_kPa") + one);
+    if (p.confirm_replicates > 0) r.fail("confirm_replicates", std::string("0 with envelope_kPa") + one);
+    if (p.screen) r.fail("screen", std::string("no [calibration.screen] with envelope_kPa") + one);
+  }
   r.finish();
 
   // The base case, and every design point, must be valid lab cases.
@@ -242,11 +283,15 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     cases::LabCase lc;
     cases::load_lab_case(p.base_case, lc, p.test);
     p.base_seed = static_cast<long long>(lc.soil.seed);
-    if (p.test == "shear") {
+    auto in_base = [&](double kPa) {
       bool found = false;
-      for (double s : lc.shear.normal_stress) found = found || std::abs(s / 1e3 - normal_stress_kPa) < 1e-9;
-      if (!found) r.fail("normal_stress_kPa", "one of the base case's normal_stress_kPa (" + p.base_case + ")");
-    }
+      for (double s : lc.shear.normal_stress) found = found || std::abs(s / 1e3 - kPa) < 1e-9;
+      return found;
+    };
+    if (p.test == "shear" && !p.envelope() && !in_base(normal_stress_kPa))
+      r.fail("normal_stress_kPa", "one of the base case's normal_stress_kPa (" + p.base_case + ")");
+    for (double s : p.envelope_kPa)
+      if (!in_base(s)) r.fail("envelope_kPa", "stresses each in the base case's normal_stress_kPa (" + fmt(s) + " is not; " + p.base_case + ")");
   }
   const Eigen::MatrixXd D = plan_design(p);
   for (Eigen::Index i = 0; i < D.rows(); ++i) {
@@ -341,9 +386,14 @@ std::string layers_fragment(const CalibrationPlan& plan, const ordered_json& sol
   const std::map<std::string, std::pair<double, double>> depth = {{"surface", {0.0, 0.06}}, {"middle", {0.06, 0.15}}, {"deep", {0.15, 0.21}}};
   for (const auto& s : solutions) {
     const std::string layer = s["layer"].get<std::string>();
-    f << "\n[[soil_bin.layers]]   # " << plan.response << ": " << fmt(s["verified"].get<double>()) << " verified (target " << fmt(s["target"].get<double>())
-      << ", " << fmt(100 * s["verification_error"].get<double>()) << " %)\n"
-      << "name = \"" << layer << "\"\ntop = " << fmt(depth.at(layer).first) << "\nbottom = " << fmt(depth.at(layer).second) << "\n";
+    if (plan.envelope())
+      f << "\n[[soil_bin.layers]]   # shear strength envelope: c = " << fmt(s["verified_line"]["cohesion_kPa"].get<double>())
+        << " kPa, phi = " << fmt(s["verified_line"]["friction_angle_deg"].get<double>()) << " deg verified (worst miss "
+        << fmt(100 * s["verification_error"].get<double>()) << " %)\n";
+    else
+      f << "\n[[soil_bin.layers]]   # " << plan.response << ": " << fmt(s["verified"].get<double>()) << " verified (target "
+        << fmt(s["target"].get<double>()) << ", " << fmt(100 * s["verification_error"].get<double>()) << " %)\n";
+    f << "name = \"" << layer << "\"\ntop = " << fmt(depth.at(layer).first) << "\nbottom = " << fmt(depth.at(layer).second) << "\n";
     for (const auto& [ln, kv] : plan.layer_fixed)
       if (ln == layer)
         for (const auto& [key, v] : kv) f << key << " = " << fmt(v) << "\n";

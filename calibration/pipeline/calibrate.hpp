@@ -27,6 +27,17 @@
 //                                # a verification keeps its seed whatever the count, so raising it reuses the cache
 //   workers = 2                  # DEM runs at once (each on one thread)
 //   normal_stress_kPa = 100      # shear: the normal stress whose peak is the response (in the base case's list)
+//   envelope_kPa = [25, 50, 100, 200]   # shear, instead of normal_stress_kPa: a strength ENVELOPE
+//                                # (issue #19): the peaks at all these normal stresses (each in the
+//                                # base case's list) are the responses, one quadratic fit each, and a
+//                                # target is a line tau = c + sigma tan(phi) or one strength per stress:
+//                                #   [[calibration.targets]] layer = "surface" cohesion_kPa = 5.6 friction_angle_deg = 30
+//                                #   [[calibration.targets]] layer = "deep" shear_strength_kPa = [20, 34, 62, 118]
+//                                # Each layer's solution minimises sum ((fit - target) / target)^2 over the
+//                                # stresses (calibration/envelope_solve.hpp); the direct route the same on
+//                                # the DEM. Not with refine_steps, confirm_replicates, [calibration.screen]
+//                                # or [calibration.ascent] (those are for one response). Bar: every stress
+//                                # within 5 % of its target.
 //   [[calibration.factors]]      # 2 to 6 of them
 //   name = "X3"  key = "rolling_friction"  low = 0.1  high = 0.3    # a [lab.soil] key, natural units
 //   [[calibration.targets]]      # one per layer
@@ -46,6 +57,7 @@
 //   The direct route starts at the box centre (independent of the response surface), and its best
 //   point is verified like the response surface's solutions, by `verify_replicates` ([calibration]) fresh
 //   runs; the report compares both routes by DEM runs spent and verification error.
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -67,13 +79,21 @@ struct CalibrationFactor {
 
 struct CalibrationTarget {
   std::string layer;
-  double value = 0;
+  double value = 0;                // one response (0 for an envelope plan)
+  // an envelope plan: the target strength at each of plan.envelope_kPa (kPa), and the line it
+  // came from when given as cohesion and friction angle (NaN when given as points)
+  std::vector<double> envelope;
+  double cohesion_kPa = std::nan(""), friction_angle_deg = std::nan("");
 };
 
 struct CalibrationPlan {
   std::string path, test, base_case, response, design;
   std::string base_text;     // the base case file as read once by load_calibration_plan
   std::string response_at;   // shear: the normal stress (kPa, as `lab shear` keys it) whose peak is the response
+  std::vector<double> envelope_kPa;        // an envelope plan: its normal stresses (kPa), increasing; else empty
+  std::vector<std::string> envelope_keys;  // the same as `lab shear` keys them in summary.json ("%g")
+  bool envelope() const { return !envelope_kPa.empty(); }
+  std::size_t responses() const { return envelope() ? envelope_kPa.size() : 1; }
   int centre_points = 3, workers = 1, replicates = 1, verify_replicates = 1;
   int refine_steps = 0;      // bias-corrected re-solves after the verification (see run_calibration)
   int confirm_replicates = 0;   // > 0: the pooled solution of all steps run with fresh packings (the calibration's verification)
@@ -117,7 +137,8 @@ struct PointJob {
                            // settle) it is left out of the mean and named in the report
 };
 struct PointResult {
-  double response = 0;
+  double response = 0;             // the response (an envelope plan: NaN, see `responses`)
+  std::vector<double> responses;   // every response: {response}, or an envelope plan's strength at each stress (kPa)
   bool cached = false;
   double wall_seconds = 0;
   std::string run_dir;     // where its outputs are
@@ -192,5 +213,19 @@ using PictureFn = std::function<CalibrationPictures(const std::filesystem::path&
 /// reason) and shown in REPORT.md.
 nlohmann::ordered_json run_calibration(const CalibrationPlan& plan, const std::filesystem::path& out_dir,
                                        const Evaluator& evaluate, const PictureFn& pictures = {});
+
+/// The pipeline of an envelope plan (run_calibration calls it for one; run_envelope.cpp): the
+/// design, one fit per normal stress, each layer's least-squares solution verified by the DEM, the
+/// direct route when asked; the same files as run_calibration, calibration.json with
+/// "mode": "envelope". The pictures get the fit at the stress nearest 100 kPa.
+nlohmann::ordered_json run_envelope_calibration(const CalibrationPlan& plan, const std::filesystem::path& out_dir,
+                                                const Evaluator& evaluate, const PictureFn& pictures = {});
+
+/// The Mohr-Coulomb line tau = c + sigma tan(phi) through (sigma, tau) points by least squares
+/// (kPa, degrees; r2 of the fit); needs two distinct stresses.
+struct EnvelopeLine {
+  double cohesion_kPa = 0, friction_angle_deg = 0, r2 = 0;
+};
+EnvelopeLine envelope_line(const std::vector<double>& sigma_kPa, const std::vector<double>& tau_kPa);
 
 }  // namespace trench::calibration_pipeline

@@ -138,6 +138,8 @@ void add_pictures(const PictureFn& pictures, const fs::path& out_dir, const cali
       {"effects.png", "The fitted terms' |t| (coefficient over its standard error) in Pareto order; the dashed line is the two-sided 5 % critical value."},
       {"screen.png", "The Plackett–Burman screen: each candidate's |t| (effect over the dummies' RMS effect) in Pareto order; the dashed line is the critical value."},
       {"ascent.png", "The DEM response along the path of steepest ascent (or descent), the layers' targets marked."},
+      {"envelope.png", "Each layer's target envelope (line), the fitted strengths at its solution (grey) and the DEM's verified means "
+                       "(whiskers: sd of the runs); the legend gives the line through the DEM's means."},
       {"verification.png", "Each layer's verification error at every step and by the direct route; the whiskers are the standard error of "
                            "the mean of its runs (sd / sqrt(n), over the target), against the bar."}};
   for (const auto& f : pics.files) {

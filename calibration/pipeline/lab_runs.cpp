@@ -1,5 +1,6 @@
 #include "calibration/pipeline/lab_runs.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -20,6 +21,40 @@ double read_response(const fs::path& summary, const CalibrationPlan& plan) {
   return v.get<double>();
 }
 
+void read_responses(const fs::path& summary, const CalibrationPlan& plan, PointResult& r) {
+  r.responses.clear();
+  if (!plan.envelope()) {
+    r.response = read_response(summary, plan);
+    r.responses = {r.response};
+    return;
+  }
+  std::ifstream f(summary);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  const std::string& key = plan.response;
+  if (!j.contains(key) || !j[key].is_object()) throw std::runtime_error(summary.string() + ": no '" + key + "' table");
+  for (const auto& at : plan.envelope_keys) {
+    const nlohmann::json& v = j[key].value(at, nlohmann::json());
+    if (!v.is_number()) throw std::runtime_error(summary.string() + ": no number '" + key + "' at '" + at + "'");
+    r.responses.push_back(v.get<double>());
+  }
+  r.response = std::nan("");
+}
+
+std::string response_text(const PointResult& r, const CalibrationPlan& plan) {
+  char b[64];
+  if (!plan.envelope()) {
+    std::snprintf(b, sizeof b, "%.6g", r.response);
+    return plan.response + " = " + b;
+  }
+  std::string v, at;
+  for (std::size_t m = 0; m < r.responses.size() && m < plan.envelope_keys.size(); ++m) {
+    std::snprintf(b, sizeof b, "%.4g", r.responses[m]);
+    v += (m ? " / " : "") + std::string(b);
+    at += (m ? " / " : "") + plan.envelope_keys[m];
+  }
+  return plan.response + " = " + v + " at " + at + " kPa";
+}
+
 namespace {
 
 fs::path run_dir_of(const PointJob& job, const fs::path& out_dir) { return out_dir / "runs" / job.hash; }
@@ -29,9 +64,8 @@ void take_cached(const PointJob& job, const runs::CacheEntry& c, const Calibrati
                  PointResult& r) {
   r.cached = true;
   if (c.state == runs::CacheState::finished) {
-    r.response = read_response(dir / "out" / "summary.json", plan);
-    std::fprintf(stderr, "calibrate: %s: %s = %.6g (cached, %s)\n", job.label.c_str(), plan.response.c_str(), r.response,
-                 r.run_dir.c_str());
+    read_responses(dir / "out" / "summary.json", plan, r);
+    std::fprintf(stderr, "calibrate: %s: %s (cached, %s)\n", job.label.c_str(), response_text(r, plan).c_str(), r.run_dir.c_str());
   } else {
     // a verification replicate that did not finish before: not re-run, left out of its mean again
     r.error = c.error;
@@ -113,9 +147,8 @@ std::vector<PointResult> run_lab_jobs(const std::vector<PointJob>& jobs, const C
       std::fprintf(stderr, "calibrate: %s %s (%s)\n", jobs[i].label.c_str(), r.interrupted ? "INTERRUPTED" : "FAILED", (dir / "log.txt").c_str());
       return;
     }
-    res[i].response = read_response(dir / "out" / "summary.json", plan);
-    std::fprintf(stderr, "calibrate: %s: %s = %.6g %s\n", jobs[i].label.c_str(), plan.response.c_str(), res[i].response,
-                 progress.c_str());
+    read_responses(dir / "out" / "summary.json", plan, res[i]);
+    std::fprintf(stderr, "calibrate: %s: %s %s\n", jobs[i].label.c_str(), response_text(res[i], plan).c_str(), progress.c_str());
   });
   throw_if_failed(failed);
   return res;

@@ -18,6 +18,14 @@ using runs::kNotFinished;
 // (plan.response_at). Throws std::runtime_error naming the file and the key when it is missing.
 double read_response(const std::filesystem::path& summary, const CalibrationPlan& plan);
 
+// Every response of a finished run into `r`: {read_response} for a one-response plan; for an
+// envelope plan the strength at each plan.envelope_kPa (r.response NaN). Throws as read_response.
+void read_responses(const std::filesystem::path& summary, const CalibrationPlan& plan, PointResult& r);
+
+// "angle_deg = 31.2" or "shear_strength_kPa = 20.1 / 33.8 / 61 / 117 at 25 / 50 / 100 / 200 kPa":
+// the responses of a result, for the progress lines.
+std::string response_text(const PointResult& r, const CalibrationPlan& plan);
+
 // Fills the run folder of every job (relative to out_dir) and the outcome of those already in
 // the cache (a response, or failed with the recorded error for a may_fail job); returns the
 // indices of the jobs still to run.

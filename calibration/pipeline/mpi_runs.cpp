@@ -59,7 +59,8 @@ bool run_in_process(const PointJob& job, const CalibrationPlan& plan, const fs::
   ::dup2(saved_err, 2);
   ::close(saved_out);
   ::close(saved_err);
-  if (ok) response = read_response(dir / "out" / "summary.json", plan);
+  // (an envelope plan's strengths are read by rank 0 from the summary: here only that it is there)
+  if (ok && !plan.envelope()) response = read_response(dir / "out" / "summary.json", plan);
   return ok;
 }
 
@@ -101,8 +102,11 @@ std::vector<PointResult> mpi_dispatch(const std::vector<PointJob>& jobs, const C
       failed.push_back(jobs[i].label + " (rank " + std::to_string(r) + ", see " + (out_dir / res[i].run_dir / "log.txt").string() + ")");
     } else {
       res[i].response = msg[1];
-      std::fprintf(stderr, "calibrate: [%zu/%zu] %s: %s = %.6g (%.0f s, rank %d)\n", done, todo.size(), jobs[i].label.c_str(),
-                   plan.response.c_str(), res[i].response, res[i].wall_seconds, r);
+      res[i].responses = {msg[1]};
+      // an envelope plan's strengths: from the run's summary (the cache folder all ranks share)
+      if (plan.envelope()) read_responses(out_dir / res[i].run_dir / "out" / "summary.json", plan, res[i]);
+      std::fprintf(stderr, "calibrate: [%zu/%zu] %s: %s (%.0f s, rank %d)\n", done, todo.size(), jobs[i].label.c_str(),
+                   response_text(res[i], plan).c_str(), res[i].wall_seconds, r);
     }
     hand_out(r);
   }

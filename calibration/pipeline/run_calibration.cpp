@@ -40,26 +40,34 @@ Design run_design(const Context& c, const fs::path& out_dir) {
                                natural_of(plan, D.row(i).transpose()), "", plan.base_seed + i + 10000LL * r));
   Design d;
   d.res = c.evaluate(jobs);
+  const std::size_t M = plan.responses();
   d.X.resize(n * R, k);
-  d.y.resize(n * R);
+  d.Y.resize(n * R, static_cast<Eigen::Index>(M));
   for (int r = 0; r < R; ++r)
     for (int i = 0; i < n; ++i) {
       d.X.row(r * n + i) = D.row(i);
-      d.y[r * n + i] = d.res[static_cast<std::size_t>(r * n + i)].response;
+      for (std::size_t m = 0; m < M; ++m)
+        d.Y(r * n + i, static_cast<Eigen::Index>(m)) = response_of(d.res[static_cast<std::size_t>(r * n + i)], m);
     }
+  d.y = d.Y.col(0);
 
   std::ostringstream csv;
   csv << "run,replicate";
   for (const auto& f : plan.factors) csv << "," << f.name << "_coded";
   for (const auto& f : plan.factors) csv << "," << f.key;
-  csv << "," << plan.response << ",cached,wall_s,run_dir\n";
+  if (plan.envelope())
+    for (const auto& at : plan.envelope_keys) csv << "," << plan.response << "_at_" << at;
+  else
+    csv << "," << plan.response;
+  csv << ",cached,wall_s,run_dir\n";
   for (int r = 0; r < R; ++r)
     for (int i = 0; i < n; ++i) {
       csv << i + 1 << "," << r + 1;
       for (int j = 0; j < k; ++j) csv << "," << fmt(D(i, j));
       for (double v : natural_of(plan, D.row(i).transpose())) csv << "," << fmt(v);
       const auto& rr = d.res[static_cast<std::size_t>(r * n + i)];
-      csv << "," << fmt(rr.response) << "," << (rr.cached ? 1 : 0) << "," << fmt(rr.wall_seconds) << "," << rr.run_dir << "\n";
+      for (std::size_t m = 0; m < M; ++m) csv << "," << fmt(d.Y(r * n + i, static_cast<Eigen::Index>(m)));
+      csv << "," << (rr.cached ? 1 : 0) << "," << fmt(rr.wall_seconds) << "," << rr.run_dir << "\n";
     }
   write_file_atomic(out_dir / "design.csv", csv.str());
   return d;
@@ -398,6 +406,7 @@ ordered_json calibration_json(const Context& c, const ordered_json& screen_stage
 ordered_json run_calibration(const CalibrationPlan& plan, const fs::path& out_dir, const Evaluator& evaluate,
                              const PictureFn& pictures) {
   using namespace stages;
+  if (plan.envelope()) return run_envelope_calibration(plan, out_dir, evaluate, pictures);
   fs::create_directories(out_dir);
   const Context c(plan, evaluate);
   std::vector<std::string> names;

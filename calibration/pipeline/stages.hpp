@@ -32,7 +32,8 @@ struct Context {
 struct Design {
   std::vector<PointResult> res;
   Eigen::MatrixXd X;
-  Eigen::VectorXd y;
+  Eigen::VectorXd y;   // the response (an envelope plan: the first stress's)
+  Eigen::MatrixXd Y;   // every response, one column each (plan.responses())
 };
 Design run_design(const Context& c, const std::filesystem::path& out_dir);
 

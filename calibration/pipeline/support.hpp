@@ -1,6 +1,7 @@
 #pragma once
 // Small helpers shared by the calibration pipeline's files (not part of its interface).
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,14 @@ inline std::string settings_text(const nlohmann::ordered_json& settings) {
   std::string st;
   for (const auto& [key, val] : settings.items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
   return st;
+}
+
+// Response m of a result: its `responses` when filled (the lab runs fill them), else `response`
+// (m = 0). Throws std::runtime_error naming the run when an envelope result lacks one.
+inline double response_of(const PointResult& r, std::size_t m) {
+  if (r.responses.empty() && m == 0) return r.response;
+  if (m >= r.responses.size()) throw std::runtime_error("calibrate: run " + r.run_dir + " has no response " + std::to_string(m + 1));
+  return r.responses[m];
 }
 
 inline std::vector<double> natural_of(const CalibrationPlan& plan, const Eigen::VectorXd& coded) {

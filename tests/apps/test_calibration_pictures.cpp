@@ -4,7 +4,9 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <sstream>
 #include <unistd.h>
 
 #define TOML_EXCEPTIONS 1
@@ -62,5 +64,61 @@ TEST_CASE("calibration_pictures_draw_effects_contours_and_verification", "[viz][
   // the target's contour (black, thick) is in the contour plot; the calibrated point (red) too
   CHECK(viz::png_count_near(d / "out" / "contours_surface.png", {20, 20, 20}, 25) > 300);
   CHECK(viz::png_count_near(d / "out" / "contours_surface.png", {214, 39, 40}, 40) > 30);
+  fs::remove_all(d);
+}
+
+TEST_CASE("calibration_pictures_draw_the_envelope_of_an_envelope_calibration", "[viz][calibration]") {
+  const fs::path d = fs::temp_directory_path() / ("trench_calpics_env_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  {
+    std::ifstream in(fs::path(TRENCH_SOURCE_DIR) / "cases/lab/shear_tiny.toml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    text.replace(text.find("normal_stress_kPa = [100]"), 25, "normal_stress_kPa = [25, 50, 100, 200]");
+    text.replace(text.find("shear_speed = 0.04"), 18, "shear_speed = 0.015");
+    std::ofstream(d / "base.toml") << text;
+  }
+  std::ofstream(d / "plan.toml") << "[calibration]\ntest = \"shear\"\nbase_case = \"base.toml\"\ndesign = \"ccd\"\ncentre_points = 2\n"
+                                    "envelope_kPa = [25, 50, 100, 200]\nverify_replicates = 3\n"
+                                    "[[calibration.factors]]\nname = \"X9\"\nkey = \"static_friction\"\nlow = 0.4\nhigh = 0.8\n"
+                                    "[[calibration.factors]]\nname = \"X15\"\nkey = \"bond_shear_strength\"\nlow = 3e4\nhigh = 1.2e5\n"
+                                    "[[calibration.targets]]\nlayer = \"surface\"\ncohesion_kPa = 8\nfriction_angle_deg = 30\n"
+                                    "[[calibration.targets]]\nlayer = \"deep\"\ncohesion_kPa = 12\nfriction_angle_deg = 25\n";
+  const auto plan = trench::calibration_pipeline::load_calibration_plan((d / "plan.toml").string());
+  int n = 0;
+  const auto j = trench::calibration_pipeline::run_calibration(
+      plan, d / "out",
+      [&](const std::vector<trench::calibration_pipeline::PointJob>& jobs) {
+        std::vector<trench::calibration_pipeline::PointResult> out;
+        for (const auto& job : jobs) {
+          const toml::table t = toml::parse(job.case_text);
+          const toml::table& soil = *t["lab"]["soil"].as_table();
+          const double mu = soil["static_friction"].value_or(0.6), b = soil["bond_shear_strength"].value_or(7.5e4);
+          trench::calibration_pipeline::PointResult r;
+          for (double s : {25.0, 50.0, 100.0, 200.0})
+            r.responses.push_back(2 + 1e-4 * b + s * (0.2 + 0.5 * mu + 0.1 * mu * mu) + 0.5 * std::sin(1.3 * ++n));
+          r.response = std::nan("");
+          r.run_dir = "runs/" + job.hash;
+          out.push_back(r);
+        }
+        return out;
+      },
+      trench::apps::draw_calibration_pictures);
+  REQUIRE(j.contains("pictures"));
+  CHECK_FALSE(j.contains("pictures_skipped"));
+  CHECK(j["pictures"].get<std::vector<std::string>>() == std::vector<std::string>{"envelope.png"});
+  REQUIRE(fs::exists(d / "out" / "envelope.png"));
+  const auto st = viz::png_stats(d / "out" / "envelope.png");
+  CHECK(st.non_background_fraction > 0.02);
+  CHECK(st.distinct_colours > 10);
+  // the two layers' colours (their target lines and DEM points) are both drawn
+  CHECK(viz::png_count_near(d / "out" / "envelope.png", {170, 0, 60}, 30) > 100);
+  CHECK(viz::png_count_near(d / "out" / "envelope.png", {0, 110, 60}, 30) > 100);
+  std::ifstream rf(d / "out" / "REPORT.md");
+  std::stringstream rs;
+  rs << rf.rdbuf();
+  CHECK_THAT(rs.str(), Catch::Contains("![envelope.png](envelope.png)"));
   fs::remove_all(d);
 }

@@ -6,6 +6,7 @@ trench_add_test(calibration_tests
     test_designs.cpp
     test_regression.cpp
     test_inverse.cpp
+    test_envelope_solve.cpp
     test_refinement.cpp
     test_direct_search.cpp
     test_paper.cpp
