@@ -143,11 +143,16 @@ struct Lines {
 
 // ---------------------------------------------------------------------------------------- STL
 
-bool binary_stl(const std::string& text) {
-  if (text.size() < 84) return false;
+// The facet count of a binary STL's header (bytes 80-83; little-endian on every platform we build
+// for); the file is 84 + 50 x that many bytes long. Needs text.size() >= 84.
+std::uint32_t stl_header_count(const std::string& text) {
   std::uint32_t n = 0;
-  std::memcpy(&n, text.data() + 80, 4);   // little-endian on every platform we build for
-  return 84 + 50 * static_cast<std::uint64_t>(n) == text.size();
+  std::memcpy(&n, text.data() + 80, 4);
+  return n;
+}
+
+bool binary_stl(const std::string& text) {
+  return text.size() >= 84 && 84 + 50 * static_cast<std::uint64_t>(stl_header_count(text)) == text.size();
 }
 
 void check_ascii_stl(Lines& in) {
@@ -282,8 +287,7 @@ void check_mesh_syntax(const std::string& path, const std::string& text) {
       if (text.size() < 84) {
         why += "too short for a binary STL (84 bytes at least)";
       } else {
-        std::uint32_t n = 0;
-        std::memcpy(&n, text.data() + 80, 4);
+        const std::uint32_t n = stl_header_count(text);
         why += "while a binary STL of the " + std::to_string(n) + " facets its header counts has 84 + 50 x " +
                std::to_string(n) + " = " + std::to_string(84 + 50 * static_cast<std::uint64_t>(n)) + " bytes";
       }
