@@ -7,7 +7,7 @@
 #                                 the whole-run tests listed in $skip below (TRENCH_SAN_ALL=1:
 #                                 those too); folder build-asan
 #   scripts/sanitize.sh thread    clang 14 with LLVM's OpenMP runtime (libomp) and its ThreadSanitizer
-#                                 tool, archer (libarcher.so); the OpenMP-heavy dem tests; folder
+#                                 tool, archer (libarcher.so); the dem tests that run threaded; folder
 #                                 build-tsan. libgomp (gcc's OpenMP) is not built with TSan, so a
 #                                 gcc TSan build reports its barriers and reductions as races: this
 #                                 mode does not use it.
@@ -59,7 +59,10 @@ case "$mode" in
     export TSAN_OPTIONS="ignore_noninstrumented_modules=1:halt_on_error=0:second_deadlock_stack=1"
     export ARCHER_OPTIONS="verbose=1"
     export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}"
-    sel=(-R "${TRENCH_SAN_TESTS:-^dem}")
+    # the dem tests that run the OpenMP loops (2 threads and more particles than
+    # parallel_min_particles): the determinism tests at 1 and 2 threads, the threaded bonds and
+    # the periodic tests (ctest -R matches test names, not executables)
+    sel=(-R "${TRENCH_SAN_TESTS:-thread count|two threads|periodic}")
     cd "$build"
     ctest --output-on-failure "${sel[@]}" -j 1 --timeout 1800
     ;;
