@@ -160,21 +160,28 @@ int run_lab_shear_job(const std::string& case_path, const std::string& out_dir, 
   std::unique_ptr<Progress> prog;
   std::string stage;
   const double dmax = spec.max_displacement > 0 ? spec.max_displacement : 0.1 * spec.box_diameter;
+  // The shear stage's progress is its displacement out of dmax; the stages before it (fill,
+  // consolidation, bonding) end when the specimen is ready, so their line shows simulated time
+  // and steps, with the fraction left at 0. Each line ends with the last values it was given.
+  double last_x = 0;
+  long long last_steps = 0;
   auto on = [&](const lab::ShearProgress& p) {
     const std::string key = p.stage + std::to_string(p.target);
     if (key != stage) {
-      if (prog) prog->finish(0, 0);
+      if (prog) prog->finish(last_x, last_steps);
       stage = key;
       char l[120];
       std::snprintf(l, sizeof l, "lab shear %.0f kPa %s", p.target / 1e3, p.stage.c_str());
       prog = std::make_unique<Progress>(l, p.stage == "shear" ? dmax : 1.0);
     }
-    prog->update(p.stage == "shear" ? p.displacement : 0.0, p.steps);
+    last_x = p.stage == "shear" ? p.displacement : 0.0;
+    last_steps = p.steps;
+    prog->update(last_x, last_steps);
   };
   nlohmann::json sims = nlohmann::json::array();
   const lab::ShearReport rep =
       lab::run_shear(spec, on, [&](const dem::Simulation& s, const lab::ShearRun&) { sims.push_back(simulation_summary(s)); });
-  if (prog) prog->finish(dmax, 0);
+  if (prog) prog->finish(last_x, last_steps);
   RunOutput out(out_dir);
   nlohmann::json j, runs = nlohmann::json::array(), strength = nlohmann::json::object();
   for (const auto& r : rep.runs) {
