@@ -28,7 +28,7 @@ add_library(trench_apps STATIC cmd_trench.cpp trench_pictures.cpp cmd_synthesize
   cmd_scene.cpp cmd_bench.cpp cmd_soil_bin.cpp soil_bin_pictures.cpp cmd_lab.cpp lab_pictures.cpp cmd_calibrate.cpp
   calibration_pictures.cpp cmd_validate.cpp)
 target_link_libraries(trench_apps PUBLIC trench_apps_core trench_trench_job trench_coupling trench_diagnosis trench_calibration_pipeline
-  trench_validation_pipeline trench_lab trench_lab_job trench_viz CLI11::CLI11)
+  trench_validation_pipeline trench_lab trench_lab_job trench_bench trench_viz CLI11::CLI11)
 
 add_executable(trench-simulation main.cpp)
 target_link_libraries(trench-simulation PRIVATE trench_apps)

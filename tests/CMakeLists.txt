@@ -41,7 +41,7 @@ function(trench_add_test name)
   endif()
 endfunction()
 
-foreach(sub dem tool coupling lab calibration diagnosis case_io runs validation apps)
+foreach(sub dem tool coupling lab calibration diagnosis case_io runs validation apps bench)
   add_subdirectory(${sub})
 endforeach()
 if(TRENCH_WITH_VTK)
