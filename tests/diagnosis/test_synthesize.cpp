@@ -1,5 +1,5 @@
 // [[effects]] in a trench case (case_io/trench_case.cpp) and `trench-simulation synthesize`
-// (apps/cmd_synthesize.cpp) end to end on a tiny case: a 0.20 x 0.16 x 0.06 m bin of 10 mm
+// (coupling/job/synthesize_job.cpp, through apps/cmd_synthesize) end to end on a tiny case: a 0.20 x 0.16 x 0.06 m bin of 10 mm
 // particles, a 70 mm shovel at 30 mm over 0.14 m of track, no pictures.
 #include <catch2/catch.hpp>
 
