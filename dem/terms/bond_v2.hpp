@@ -33,6 +33,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "dem/material.hpp"
+#include "dem/terms/param_spec.hpp"
 #include "dem/types.hpp"
 
 namespace dem::terms {
@@ -133,5 +135,51 @@ struct BondV2 {
     out.torque_j = -m - g.lj * nxf;
   }
 };
+
+// The bond is on where `bond = true` (soil bin layers, lab soil) or, in a [[interactions]] entry,
+// where its required keys are given. Its parameters reset to their defaults when it is off.
+inline constexpr ParamSpec kBondV2Params[] = {
+    {.key = "bond", .unit = "bool", .meaning = "Bonding V2 bonds between this pair", .type = ParamType::Boolean,
+     .def = 0, .mix = Mix::All, .get = [](const InteractionParams& p) { return p.bond.enabled ? 1.0 : 0.0; },
+     .set = [](InteractionParams& p, double v) { p.bond.enabled = v != 0; }, .is_switch = true},
+    {.key = "bond_normal_stiffness", .unit = "N/m^3", .meaning = "normal stiffness per unit area S_n",
+     .lo = {0.0, false}, .mix = Mix::Geometric, .get = [](const InteractionParams& p) { return p.bond.normal_stiffness; },
+     .set = [](InteractionParams& p, double v) { p.bond.normal_stiffness = v; }, .required = true},
+    {.key = "bond_shear_stiffness", .unit = "N/m^3", .meaning = "shear stiffness per unit area S_t",
+     .lo = {0.0, false}, .mix = Mix::Geometric, .get = [](const InteractionParams& p) { return p.bond.shear_stiffness; },
+     .set = [](InteractionParams& p, double v) { p.bond.shear_stiffness = v; }, .required = true},
+    {.key = "bond_normal_strength", .unit = "Pa", .meaning = "normal (tensile) strength sigma_max",
+     .lo = {0.0, false}, .mix = Mix::Min, .get = [](const InteractionParams& p) { return p.bond.normal_strength; },
+     .set = [](InteractionParams& p, double v) { p.bond.normal_strength = v; }, .required = true},
+    {.key = "bond_shear_strength", .unit = "Pa", .meaning = "shear strength tau_max",
+     .lo = {0.0, false}, .mix = Mix::Min, .get = [](const InteractionParams& p) { return p.bond.shear_strength; },
+     .set = [](InteractionParams& p, double v) { p.bond.shear_strength = v; }, .required = true},
+    {.key = "bond_disk_scale", .unit = "-", .meaning = "R_b = bond_disk_scale x min(r_i, r_j)", .def = 1.0,
+     .lo = {0.0, false}, .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.bond.disk_scale; },
+     .set = [](InteractionParams& p, double v) { p.bond.disk_scale = v; }},
+    {.key = "bond_contact_radius_factor", .unit = "-", .meaning = "bonds form where distance <= (r_i + r_j) x factor",
+     .def = 1.0, .lo = {1.0, true}, .expected = "a factor >= 1", .mix = Mix::Arithmetic,
+     .get = [](const InteractionParams& p) { return p.bond.contact_radius_factor; },
+     .set = [](InteractionParams& p, double v) { p.bond.contact_radius_factor = v; }},
+    {.key = "bond_break_on_separation", .unit = "bool",
+     .meaning = "true (EDEM): a bond also breaks when distance > (r_i + r_j) x factor", .type = ParamType::Boolean,
+     .def = 1, .mix = Mix::All, .get = [](const InteractionParams& p) { return p.bond.break_on_separation ? 1.0 : 0.0; },
+     .set = [](InteractionParams& p, double v) { p.bond.break_on_separation = v != 0; }},
+    {.key = "bond_stiffness_spread", .unit = "-", .meaning = "uniform +-fraction of S_n, S_t per bond (seeded)",
+     .def = 0.0, .lo = {0.0, true}, .hi = {1.0, false}, .expected = "a fraction in [0, 1)", .mix = Mix::Arithmetic,
+     .get = [](const InteractionParams& p) { return p.bond.stiffness_spread; },
+     .set = [](InteractionParams& p, double v) { p.bond.stiffness_spread = v; }},
+    {.key = "bond_strength_spread", .unit = "-", .meaning = "uniform +-fraction of sigma_max, tau_max per bond (seeded)",
+     .def = 0.0, .lo = {0.0, true}, .hi = {1.0, false}, .expected = "a fraction in [0, 1)", .mix = Mix::Arithmetic,
+     .get = [](const InteractionParams& p) { return p.bond.strength_spread; },
+     .set = [](InteractionParams& p, double v) { p.bond.strength_spread = v; }},
+};
+inline constexpr const char* kBondV2History[] = {"axis (Vec3, -)", "Fn (Vec3, N)", "Ft (Vec3, N)", "Mn (Vec3, N m)",
+                                                 "Mt (Vec3, N m)"};
+inline constexpr TermDecl kBondV2{
+    "bond", "bonding_v2", "dem/terms/bond_v2.hpp", kBondV2Params, kBondV2History, {},
+    "Potyondy & Cundall 2004 parallel bond; paper Eq. (3)-(10): dFn = -v_n S_n A dt, dFt = -v_t S_t A dt, "
+    "dMn = -w_n S_t J dt, dMt = -w_t S_n J/2 dt, A = pi R_b^2, J = pi R_b^4/2; break at "
+    "sigma_max < Fn/A + 2 Mt R_b/J or tau_max < Ft/A + Mn R_b/J"};
 
 }  // namespace dem::terms

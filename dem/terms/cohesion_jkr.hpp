@@ -23,6 +23,7 @@
 #include "dem/contact_geometry.hpp"
 #include "dem/fast_math.hpp"
 #include "dem/material.hpp"
+#include "dem/terms/param_spec.hpp"
 
 namespace dem::terms {
 
@@ -133,5 +134,17 @@ struct CohesionJkr {
     return true;
   }
 };
+
+inline constexpr ParamSpec kCohesionJkrParams[] = {
+    {.key = "surface_energy", .unit = "J/m^2", .meaning = "surface energy gamma (work of adhesion 2 gamma)",
+     .def = 0.0, .lo = {0.0, true}, .mix = Mix::Geometric,
+     .get = [](const InteractionParams& p) { return p.surface_energy; },
+     .set = [](InteractionParams& p, double v) { p.surface_energy = v; }},
+};
+inline constexpr const char* kCohesionJkrHistory[] = {"flags.bit0 (adhesive contact established)"};
+inline constexpr TermDecl kCohesionJkr{"cohesion", "jkr", "dem/terms/cohesion_jkr.hpp", kCohesionJkrParams,
+                                       kCohesionJkrHistory, {},
+                                       "Johnson, Kendall & Roberts 1971; paper Eq. (1)-(2): f_c = 3 pi gamma R*, "
+                                       "delta_c = (27 pi^2 R* gamma^2 / (16 E*^2))^(1/3)"};
 
 }  // namespace dem::terms

@@ -16,6 +16,7 @@
 
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
+#include "dem/terms/param_spec.hpp"
 
 namespace dem::terms {
 
@@ -32,5 +33,21 @@ struct DampingTsuji {
   // Restitution of a normal Hertz impact with this damping and coefficient beta (integrated).
   static double impact_restitution(double beta);
 };
+
+inline constexpr Choice kDampingRules[] = {{"exact", static_cast<int>(DampingRule::Exact)},
+                                           {"edem", static_cast<int>(DampingRule::Edem)}};
+inline constexpr ParamSpec kDampingTsujiParams[] = {
+    {.key = "restitution", .unit = "-", .meaning = "coefficient of restitution e", .def = 0.5, .lo = {0.0, false},
+     .hi = {1.0, true}, .expected = "a coefficient of restitution in (0, 1]", .mix = Mix::Arithmetic,
+     .get = [](const InteractionParams& p) { return p.restitution; },
+     .set = [](InteractionParams& p, double v) { p.restitution = v; }, .required = true},
+    {.key = "damping_model", .unit = "-", .meaning = "exact | edem (rule for beta)", .type = ParamType::Choice,
+     .def = static_cast<int>(DampingRule::Exact), .mix = Mix::First,
+     .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.damping_rule)); },
+     .set = [](InteractionParams& p, double v) { p.damping_rule = static_cast<DampingRule>(static_cast<int>(v)); },
+     .choices = kDampingRules},
+};
+inline constexpr TermDecl kDampingTsuji{"damping", "tsuji", "dem/terms/damping_tsuji.hpp", kDampingTsujiParams, {}, {},
+                                        "Tsuji et al. 1992; EDEM: F_d = -2 sqrt(5/6) beta sqrt(S m*) v"};
 
 }  // namespace dem::terms

@@ -8,6 +8,7 @@
 
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
+#include "dem/terms/param_spec.hpp"
 
 namespace dem::terms {
 
@@ -22,5 +23,13 @@ struct NormalHertz {
     return r;
   }
 };
+
+// Material data (read with [[materials]], not per interaction).
+inline constexpr ParamSpec kNormalHertzParams[] = {
+    {.key = "youngs_modulus|shear_modulus", .unit = "Pa", .meaning = "material stiffness, gives E*"},
+    {.key = "poisson", .unit = "-", .meaning = "Poisson's ratio"},
+};
+inline constexpr TermDecl kNormalHertz{"normal", "hertz", "dem/terms/normal_hertz.hpp", kNormalHertzParams, {}, {},
+                                       "Hertz 1882; EDEM Hertz-Mindlin: F = 4/3 E* sqrt(R*) delta^1.5"};
 
 }  // namespace dem::terms

@@ -1,48 +1,92 @@
 #include "dem/terms/registry.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
+
+#include "common/text.hpp"
+#include "dem/terms/bond_v2.hpp"
+#include "dem/terms/cohesion_jkr.hpp"
+#include "dem/terms/damping_tsuji.hpp"
+#include "dem/terms/normal_hertz.hpp"
+#include "dem/terms/rolling_cdt.hpp"
+#include "dem/terms/rolling_epsd.hpp"
+#include "dem/terms/tangential_mindlin.hpp"
 
 namespace dem::terms {
 
+namespace {
+
+// The model selectors of the slots with more than one model (a slot with one model needs none).
+constexpr Choice kRollingModels[] = {{"none", static_cast<int>(RollingModel::None)},
+                                     {"constant_torque", static_cast<int>(RollingModel::ConstantTorque)},
+                                     {"cdt", static_cast<int>(RollingModel::ConstantTorque), false},
+                                     {"elastic_plastic", static_cast<int>(RollingModel::ElasticPlastic)},
+                                     {"epsd", static_cast<int>(RollingModel::ElasticPlastic), false}};
+constexpr ParamSpec kSelectors[] = {
+    {.key = "rolling_model", .unit = "-", .meaning = "the rolling slot's model (rolling needs rolling_friction > 0)",
+     .type = ParamType::Choice, .def = static_cast<int>(RollingModel::ConstantTorque), .mix = Mix::First,
+     .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.rolling_model)); },
+     .set = [](InteractionParams& p, double v) { p.rolling_model = static_cast<RollingModel>(static_cast<int>(v)); },
+     .choices = kRollingModels},
+};
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+}  // namespace
+
+std::string ParamSpec::expected_text() const {
+  if (expected) return expected;
+  if (type == ParamType::Boolean) return "true or false";
+  if (type == ParamType::Choice) return choice_list();
+  const bool has_lo = std::isfinite(lo.value), has_hi = std::isfinite(hi.value);
+  if (has_lo && has_hi)
+    return "a number in " + std::string(lo.closed ? "[" : "(") + num(lo.value) + ", " + num(hi.value) +
+           (hi.closed ? "]" : ")");
+  if (has_lo) return std::string("a number ") + (lo.closed ? ">= " : "> ") + num(lo.value);
+  if (has_hi) return std::string("a number ") + (hi.closed ? "<= " : "< ") + num(hi.value);
+  return "a finite number";
+}
+
+std::string ParamSpec::format(double v) const {
+  switch (type) {
+    case ParamType::Boolean: return v != 0 ? "true" : "false";
+    case ParamType::Choice:
+      for (const Choice& c : choices)
+        if (c.listed && c.value == static_cast<int>(v)) return c.name;
+      return "?";
+    case ParamType::Number: break;
+  }
+  return trench::text::fmt(v, 17);
+}
+
+bool ParamSpec::parse_choice(const std::string& name, double& value) const {
+  for (const Choice& c : choices)
+    if (name == c.name) {
+      value = c.value;
+      return true;
+    }
+  return false;
+}
+
+std::string ParamSpec::choice_list() const {
+  std::vector<std::string> names;
+  for (const Choice& c : choices)
+    if (c.listed) names.push_back(std::string("\"") + c.name + "\"");
+  std::string s;
+  for (std::size_t k = 0; k < names.size(); ++k)
+    s += (k == 0 ? "" : k + 1 == names.size() ? " or " : ", ") + names[k];
+  return s;
+}
+
+// One row per term: adding a term is its file (with its TermDecl), a row here and its test.
 const std::vector<TermInfo>& registry() {
   static const std::vector<TermInfo> table = {
-      {"normal", "hertz", "dem/terms/normal_hertz.hpp",
-       {{"youngs_modulus|shear_modulus", "Pa", "material stiffness, gives E*"}, {"poisson", "-", "Poisson's ratio"}},
-       {}, {}, "Hertz 1882; EDEM Hertz-Mindlin: F = 4/3 E* sqrt(R*) delta^1.5"},
-      {"cohesion", "jkr", "dem/terms/cohesion_jkr.hpp",
-       {{"surface_energy", "J/m^2", "surface energy gamma (work of adhesion 2 gamma)"}},
-       {"flags.bit0 (adhesive contact established)"}, {},
-       "Johnson, Kendall & Roberts 1971; paper Eq. (1)-(2): f_c = 3 pi gamma R*, "
-       "delta_c = (27 pi^2 R* gamma^2 / (16 E*^2))^(1/3)"},
-      {"damping", "tsuji", "dem/terms/damping_tsuji.hpp",
-       {{"restitution", "-", "coefficient of restitution e"}, {"damping_model", "-", "exact | edem (rule for beta)"}},
-       {}, {}, "Tsuji et al. 1992; EDEM: F_d = -2 sqrt(5/6) beta sqrt(S m*) v"},
-      {"tangential", "mindlin", "dem/terms/tangential_mindlin.hpp",
-       {{"static_friction", "-", "Coulomb friction coefficient mu_s"}},
-       {"shear (Vec3, m)"}, {}, "Mindlin 1949; EDEM: S_t = 8 G* sqrt(R* delta), |F_t| <= mu_s F_n"},
-      {"rolling", "constant_torque", "dem/terms/rolling_cdt.hpp",
-       {{"rolling_friction", "-", "rolling friction coefficient mu_r"}},
-       {}, {"rolling:elastic_plastic"}, "Ai et al. 2011 model A; EDEM: tau = -mu_r F_n R_i w_hat"},
-      {"rolling", "elastic_plastic", "dem/terms/rolling_epsd.hpp",
-       {{"rolling_friction", "-", "rolling friction coefficient mu_r"},
-        {"rolling_damping", "-", "viscous damping ratio eta_r"}},
-       {"roll (Vec3, N m)"}, {"rolling:constant_torque"},
-       "Ai et al. 2011 model C: k_r = 2.25 k_n mu_r^2 R*^2, |M| <= mu_r R* F_n"},
-      {"bond", "bonding_v2", "dem/terms/bond_v2.hpp",
-       {{"bond_normal_stiffness", "N/m^3", "normal stiffness per unit area S_n"},
-        {"bond_shear_stiffness", "N/m^3", "shear stiffness per unit area S_t"},
-        {"bond_normal_strength", "Pa", "normal (tensile) strength sigma_max"},
-        {"bond_shear_strength", "Pa", "shear strength tau_max"},
-        {"bond_disk_scale", "-", "R_b = bond_disk_scale x min(r_i, r_j)"},
-        {"bond_contact_radius_factor", "-", "bonds form where distance <= (r_i + r_j) x factor"},
-        {"bond_break_on_separation", "bool", "true (EDEM): a bond also breaks when distance > (r_i + r_j) x factor"},
-        {"bond_stiffness_spread", "-", "uniform +-fraction of S_n, S_t per bond (seeded)"},
-        {"bond_strength_spread", "-", "uniform +-fraction of sigma_max, tau_max per bond (seeded)"}},
-       {"axis (Vec3, -)", "Fn (Vec3, N)", "Ft (Vec3, N)", "Mn (Vec3, N m)", "Mt (Vec3, N m)"}, {},
-       "Potyondy & Cundall 2004 parallel bond; paper Eq. (3)-(10): dFn = -v_n S_n A dt, dFt = -v_t S_t A dt, "
-       "dMn = -w_n S_t J dt, dMt = -w_t S_n J/2 dt, A = pi R_b^2, J = pi R_b^4/2; break at "
-       "sigma_max < Fn/A + 2 Mt R_b/J or tau_max < Ft/A + Mn R_b/J"},
+      kNormalHertz, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
   };
   return table;
 }
@@ -50,6 +94,27 @@ const std::vector<TermInfo>& registry() {
 const TermInfo* find_term(const std::string& slot, const std::string& model) {
   for (const auto& t : registry())
     if (t.slot == slot && t.model == model) return &t;
+  return nullptr;
+}
+
+const std::vector<InteractionParam>& interaction_params() {
+  static const std::vector<InteractionParam> list = [] {
+    std::vector<InteractionParam> out;
+    auto known = [&](const char* key) {
+      return std::any_of(out.begin(), out.end(), [&](const InteractionParam& q) { return std::string_view(q.spec->key) == key; });
+    };
+    for (const ParamSpec& s : kSelectors) out.push_back({&s, nullptr});
+    for (const TermInfo& t : registry())
+      for (const ParamSpec& s : t.params)
+        if (!s.material() && !known(s.key)) out.push_back({&s, &t});
+    return out;
+  }();
+  return list;
+}
+
+const InteractionParam* find_param(std::string_view key) {
+  for (const auto& q : interaction_params())
+    if (key == q.spec->key) return &q;
   return nullptr;
 }
 
@@ -64,16 +129,33 @@ std::vector<std::string> active_terms(const ContactLaw& L) {
   return out;
 }
 
-void check_combination(const ContactLaw& L, const std::string& pair_name) {
-  const auto act = active_terms(L);
+std::vector<std::string> active_terms(const InteractionParams& p) {
+  ContactLaw L;
+  L.jkr = p.surface_energy > 0;
+  L.rolling = p.rolling_friction > 0 ? p.rolling_model : RollingModel::None;
+  L.bond = p.bond;
+  return active_terms(L);
+}
+
+bool is_active(const TermInfo& t, const InteractionParams& p) {
+  const auto act = active_terms(p);
+  return std::find(act.begin(), act.end(), std::string(t.slot) + ":" + t.model) != act.end();
+}
+
+namespace {
+void check_terms(const std::vector<std::string>& act, const std::string& pair_name) {
   for (const auto& a : act) {
     const auto colon = a.find(':');
     const TermInfo* t = find_term(a.substr(0, colon), a.substr(colon + 1));
     if (!t) continue;
-    for (const auto& ex : t->excludes)
+    for (const char* ex : t->excludes)
       if (std::find(act.begin(), act.end(), ex) != act.end())
         throw std::invalid_argument("interaction " + pair_name + ": term " + a + " cannot be combined with " + ex);
   }
 }
+}  // namespace
+
+void check_combination(const ContactLaw& L, const std::string& pair_name) { check_terms(active_terms(L), pair_name); }
+void check_combination(const InteractionParams& p, const std::string& pair_name) { check_terms(active_terms(p), pair_name); }
 
 }  // namespace dem::terms

@@ -12,6 +12,7 @@
 
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
+#include "dem/terms/param_spec.hpp"
 
 namespace dem::terms {
 
@@ -30,5 +31,16 @@ struct RollingCdt {
     out.torque_j -= g.lj * m;
   }
 };
+
+// rolling_friction is shared with rolling:elastic_plastic (the registry reads a key once; its
+// test holds the two declarations equal).
+inline constexpr ParamSpec kRollingCdtParams[] = {
+    {.key = "rolling_friction", .unit = "-", .meaning = "rolling friction coefficient mu_r", .def = 0.0,
+     .lo = {0.0, true}, .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.rolling_friction; },
+     .set = [](InteractionParams& p, double v) { p.rolling_friction = v; }},
+};
+inline constexpr const char* kRollingCdtExcludes[] = {"rolling:elastic_plastic"};
+inline constexpr TermDecl kRollingCdt{"rolling", "constant_torque", "dem/terms/rolling_cdt.hpp", kRollingCdtParams, {},
+                                      kRollingCdtExcludes, "Ai et al. 2011 model A; EDEM: tau = -mu_r F_n R_i w_hat"};
 
 }  // namespace dem::terms

@@ -9,6 +9,7 @@
 
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
+#include "dem/terms/param_spec.hpp"
 
 namespace dem::terms {
 
@@ -36,5 +37,19 @@ struct RollingEpsd {
     out.torque_j -= M;
   }
 };
+
+inline constexpr ParamSpec kRollingEpsdParams[] = {
+    {.key = "rolling_friction", .unit = "-", .meaning = "rolling friction coefficient mu_r", .def = 0.0,
+     .lo = {0.0, true}, .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.rolling_friction; },
+     .set = [](InteractionParams& p, double v) { p.rolling_friction = v; }},
+    {.key = "rolling_damping", .unit = "-", .meaning = "viscous damping ratio eta_r", .def = 0.3, .lo = {0.0, true},
+     .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.rolling_damping; },
+     .set = [](InteractionParams& p, double v) { p.rolling_damping = v; }},
+};
+inline constexpr const char* kRollingEpsdHistory[] = {"roll (Vec3, N m)"};
+inline constexpr const char* kRollingEpsdExcludes[] = {"rolling:constant_torque"};
+inline constexpr TermDecl kRollingEpsd{"rolling", "elastic_plastic", "dem/terms/rolling_epsd.hpp", kRollingEpsdParams,
+                                       kRollingEpsdHistory, kRollingEpsdExcludes,
+                                       "Ai et al. 2011 model C: k_r = 2.25 k_n mu_r^2 R*^2, |M| <= mu_r R* F_n"};
 
 }  // namespace dem::terms

@@ -12,6 +12,7 @@
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
 #include "dem/terms/damping_tsuji.hpp"
+#include "dem/terms/param_spec.hpp"
 
 namespace dem::terms {
 
@@ -36,5 +37,15 @@ struct TangentialMindlin {
     return ft;
   }
 };
+
+inline constexpr ParamSpec kTangentialMindlinParams[] = {
+    {.key = "static_friction", .unit = "-", .meaning = "Coulomb friction coefficient mu_s", .def = 0.5,
+     .lo = {0.0, true}, .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.static_friction; },
+     .set = [](InteractionParams& p, double v) { p.static_friction = v; }},
+};
+inline constexpr const char* kTangentialMindlinHistory[] = {"shear (Vec3, m)"};
+inline constexpr TermDecl kTangentialMindlin{"tangential", "mindlin", "dem/terms/tangential_mindlin.hpp",
+                                             kTangentialMindlinParams, kTangentialMindlinHistory, {},
+                                             "Mindlin 1949; EDEM: S_t = 8 G* sqrt(R* delta), |F_t| <= mu_s F_n"};
 
 }  // namespace dem::terms
