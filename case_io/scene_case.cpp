@@ -6,7 +6,7 @@
 #include <random>
 #include <set>
 
-#include "dem/terms/registry.hpp"
+#include "case_io/interaction_reader.hpp"
 
 namespace trench::cases {
 
@@ -76,40 +76,10 @@ void read_interactions(const toml::array* a, const std::string& file, dem::Mater
     if (ib < 0) r.fail("b", "the name of a [[materials]] entry");
     if (m.has_interaction(ia, ib)) r.fail("a", "one entry per pair of materials (this pair is defined twice)");
     dem::InteractionParams p;
-    p.restitution = r.number("restitution");
-    if (!(p.restitution > 0 && p.restitution <= 1)) r.fail("restitution", "a coefficient of restitution in (0, 1]");
-    p.static_friction = r.non_negative("static_friction", 0.5);
-    p.rolling_friction = r.non_negative("rolling_friction", 0.0);
-    const std::string rm = r.string("rolling_model", "constant_torque");
-    auto model = dem::rolling_model_from_string(rm);
-    if (!model) r.fail("rolling_model", "\"none\", \"constant_torque\" or \"elastic_plastic\"");
-    p.rolling_model = *model;
-    p.rolling_damping = r.non_negative("rolling_damping", 0.3);
-    p.surface_energy = r.non_negative("surface_energy", 0.0);
-    const std::string dm = r.string("damping_model", "exact");
-    if (dm == "exact") p.damping_rule = dem::DampingRule::Exact;
-    else if (dm == "edem") p.damping_rule = dem::DampingRule::Edem;
-    else r.fail("damping_model", "\"exact\" or \"edem\"");
-    if (r.has("bond_normal_stiffness") || r.has("bond_shear_stiffness") || r.has("bond_normal_strength") ||
-        r.has("bond_shear_strength")) {
-      dem::BondParams& b = p.bond;
-      b.enabled = true;
-      b.normal_stiffness = r.positive("bond_normal_stiffness");
-      b.shear_stiffness = r.positive("bond_shear_stiffness");
-      b.normal_strength = r.positive("bond_normal_strength");
-      b.shear_strength = r.positive("bond_shear_strength");
-      b.disk_scale = r.positive("bond_disk_scale", 1.0);
-      b.contact_radius_factor = r.positive("bond_contact_radius_factor", 1.0);
-      b.break_on_separation = r.boolean("bond_break_on_separation", true);
-      b.stiffness_spread = r.non_negative("bond_stiffness_spread", 0.0);
-      b.strength_spread = r.non_negative("bond_strength_spread", 0.0);
-      if (b.stiffness_spread >= 1) r.fail("bond_stiffness_spread", "a fraction in [0, 1)");
-      if (b.strength_spread >= 1) r.fail("bond_strength_spread", "a fraction in [0, 1)");
-    }
+    read_interaction(r, p, {}, "'" + na + "'-'" + nb + "'");
     r.finish();
     try {
       m.set_interaction(ia, ib, p);
-      dem::terms::check_combination(m.law(ia, ib), "'" + na + "'-'" + nb + "'");
     } catch (const std::exception& e) {
       throw CaseError(r.location("a") + ": " + e.what());
     }

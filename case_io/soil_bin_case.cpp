@@ -2,52 +2,11 @@
 
 #include <cmath>
 
-#include "dem/terms/registry.hpp"
+#include "case_io/interaction_reader.hpp"
 
 namespace trench::cases {
 
 namespace {
-
-// Interaction keys, with an optional prefix ("steel_" for the soil-steel pair of a layer).
-void read_interaction(TableReader& r, const std::string& pre, dem::InteractionParams& p, bool allow_bond) {
-  const auto key = [&](const char* k) { return pre + k; };
-  p.restitution = r.number(key("restitution"), p.restitution);
-  if (!(p.restitution > 0 && p.restitution <= 1)) r.fail(key("restitution"), "a coefficient of restitution in (0, 1]");
-  p.static_friction = r.non_negative(key("static_friction"), p.static_friction);
-  p.rolling_friction = r.non_negative(key("rolling_friction"), p.rolling_friction);
-  if (r.has(key("rolling_model"))) {
-    auto m = dem::rolling_model_from_string(r.string(key("rolling_model")));
-    if (!m) r.fail(key("rolling_model"), "\"none\", \"constant_torque\" or \"elastic_plastic\"");
-    p.rolling_model = *m;
-  } else {
-    r.string(key("rolling_model"), "");
-  }
-  p.rolling_damping = r.non_negative(key("rolling_damping"), p.rolling_damping);
-  p.surface_energy = r.non_negative(key("surface_energy"), p.surface_energy);
-  if (r.has(key("damping_model"))) {
-    const std::string dm = r.string(key("damping_model"));
-    if (dm == "exact") p.damping_rule = dem::DampingRule::Exact;
-    else if (dm == "edem") p.damping_rule = dem::DampingRule::Edem;
-    else r.fail(key("damping_model"), "\"exact\" or \"edem\"");
-  } else {
-    r.string(key("damping_model"), "");
-  }
-  if (!allow_bond) return;
-  dem::BondParams& b = p.bond;
-  b.enabled = r.boolean("bond", b.enabled);
-  b.normal_stiffness = r.positive("bond_normal_stiffness", b.normal_stiffness > 0 ? b.normal_stiffness : 1.0);
-  b.shear_stiffness = r.positive("bond_shear_stiffness", b.shear_stiffness > 0 ? b.shear_stiffness : 1.0);
-  b.normal_strength = r.positive("bond_normal_strength", b.normal_strength > 0 ? b.normal_strength : 1.0);
-  b.shear_strength = r.positive("bond_shear_strength", b.shear_strength > 0 ? b.shear_strength : 1.0);
-  b.disk_scale = r.positive("bond_disk_scale", b.disk_scale);
-  b.contact_radius_factor = r.positive("bond_contact_radius_factor", b.contact_radius_factor);
-  if (b.contact_radius_factor < 1) r.fail("bond_contact_radius_factor", "a factor >= 1");
-  b.break_on_separation = r.boolean("bond_break_on_separation", b.break_on_separation);
-  b.stiffness_spread = r.non_negative("bond_stiffness_spread", b.stiffness_spread);
-  b.strength_spread = r.non_negative("bond_strength_spread", b.strength_spread);
-  if (b.stiffness_spread >= 1) r.fail("bond_stiffness_spread", "a fraction in [0, 1)");
-  if (b.strength_spread >= 1) r.fail("bond_strength_spread", "a fraction in [0, 1)");
-}
 
 void read_material(TableReader& r, dem::Material& m) {
   m.density = r.positive("density", m.density);
@@ -156,8 +115,10 @@ void read_soil_bin(TableReader& r, dem::SoilBinSpec& s) {
         if (P.soil.name == L.soil.name) lr.fail("material", "a material name of its own (used by layer '" + P.name + "')");
       L.moisture = lr.non_negative("moisture", L.moisture);
       read_material(lr, L.soil);
-      read_interaction(lr, "", L.soil_soil, true);
-      read_interaction(lr, "steel_", L.soil_steel, false);
+      read_interaction(lr, L.soil_soil, {InteractionReading::Mode::Overrides, "", true},
+                       "'" + L.soil.name + "'-'" + L.soil.name + "'");
+      read_interaction(lr, L.soil_steel, {InteractionReading::Mode::Overrides, "steel_", false},
+                       "'" + L.soil.name + "'-'" + s.steel.name + "'");
       lr.finish();
       s.layers.push_back(L);
       ++k;
@@ -186,20 +147,14 @@ void read_soil_bin(TableReader& r, dem::SoilBinSpec& s) {
       c.a = a;
       c.b = b;
       c.params = dem::mix_interactions(s.layers[ia].soil_soil, s.layers[ib].soil_soil);
-      read_interaction(cr, "", c.params, true);
+      read_interaction(cr, c.params, {InteractionReading::Mode::Overrides, "", true},
+                       "'" + s.layers[ia].soil.name + "'-'" + s.layers[ib].soil.name + "'");
       cr.finish();
       s.cross.push_back(c);
     }
   }
   try {
     s.validate();
-    for (const auto& L : s.layers) {
-      dem::ContactLaw law;
-      law.jkr = L.soil_soil.surface_energy > 0;
-      law.rolling = L.soil_soil.rolling_friction > 0 ? L.soil_soil.rolling_model : dem::RollingModel::None;
-      law.bond = L.soil_soil.bond;
-      dem::terms::check_combination(law, "'" + L.soil.name + "'-'" + L.soil.name + "'");
-    }
   } catch (const std::invalid_argument& e) {
     throw CaseError(r.location("length") + ": [" + r.where() + "] " + e.what());
   }

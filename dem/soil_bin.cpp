@@ -16,6 +16,7 @@
 #include "dem/timestep.hpp"
 
 #include "dem/bonds.hpp"
+#include "dem/terms/registry.hpp"
 #include "common/text.hpp"
 
 namespace dem {
@@ -285,28 +286,15 @@ void SoilBinSpec::validate() const {
 }
 
 InteractionParams mix_interactions(const InteractionParams& a, const InteractionParams& b) {
-  auto am = [](double x, double y) { return 0.5 * (x + y); };
-  auto gm = [](double x, double y) { return std::sqrt(x * y); };
+  // each key by the mixing rule its term declares (dem/terms/), then a term switched off (the
+  // bond, unless both layers are bonded) keeps no values: its keys take their defaults
   InteractionParams p = a;
-  p.restitution = am(a.restitution, b.restitution);
-  p.static_friction = am(a.static_friction, b.static_friction);
-  p.rolling_friction = am(a.rolling_friction, b.rolling_friction);
-  p.rolling_damping = am(a.rolling_damping, b.rolling_damping);
-  p.surface_energy = gm(a.surface_energy, b.surface_energy);
-  p.bond.enabled = a.bond.enabled && b.bond.enabled;
-  if (p.bond.enabled) {
-    p.bond.normal_stiffness = gm(a.bond.normal_stiffness, b.bond.normal_stiffness);
-    p.bond.shear_stiffness = gm(a.bond.shear_stiffness, b.bond.shear_stiffness);
-    p.bond.normal_strength = std::min(a.bond.normal_strength, b.bond.normal_strength);
-    p.bond.shear_strength = std::min(a.bond.shear_strength, b.bond.shear_strength);
-    p.bond.disk_scale = am(a.bond.disk_scale, b.bond.disk_scale);
-    p.bond.contact_radius_factor = am(a.bond.contact_radius_factor, b.bond.contact_radius_factor);
-    p.bond.break_on_separation = a.bond.break_on_separation && b.bond.break_on_separation;
-    p.bond.stiffness_spread = am(a.bond.stiffness_spread, b.bond.stiffness_spread);
-    p.bond.strength_spread = am(a.bond.strength_spread, b.bond.strength_spread);
-  } else {
-    p.bond = BondParams{};
-  }
+  for (const auto& q : terms::interaction_params()) q.spec->set(p, terms::mixed(q.spec->mix, q.spec->get(a), q.spec->get(b)));
+  for (const auto& t : terms::registry())
+    for (const auto& sw : t.params)
+      if (sw.is_switch && sw.get(p) == 0)
+        for (const auto& s : t.params)
+          if (!s.material()) s.set(p, s.def);
   return p;
 }
 

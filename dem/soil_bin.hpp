@@ -131,10 +131,11 @@ struct SoilBinSpec {
   int layer_of_depth(double depth_below_surface) const;
 };
 
-// Interaction of two different layers: arithmetic mean of restitution, friction and rolling
-// friction (and rolling damping, bond disk scale, contact-radius factor and spreads), geometric
-// mean of surface energy and bond stiffnesses, the weaker layer's bond strengths (min). The
-// rolling model and damping rule are a's.
+// Interaction of two different layers, each key by the mixing rule (ParamSpec::mix) its contact
+// term declares in dem/terms/: arithmetic mean of restitution, friction and rolling friction (and
+// rolling damping, bond disk scale, contact-radius factor and spreads), geometric mean of surface
+// energy and bond stiffnesses, the weaker layer's bond strengths (min). The rolling model and
+// damping rule are a's; bonded only when both are (else the bond's keys take their defaults).
 InteractionParams mix_interactions(const InteractionParams& a, const InteractionParams& b);
 
 struct SoilBinSetup {

@@ -1,5 +1,6 @@
 // The soil bin's written forms (split from soil_bin.cpp, issue #22): the spec's physics summary
 // (the key lines a saved bin is checked against) and the soil-bin state file, save and load.
+#include <algorithm>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -9,6 +10,7 @@
 #include "dem/bonds.hpp"
 #include "dem/checkpoint.hpp"
 #include "dem/soil_bin.hpp"
+#include "dem/terms/registry.hpp"
 
 namespace dem {
 
@@ -18,26 +20,24 @@ constexpr char kExtraMagic[8] = {'S', 'O', 'I', 'L', 'B', 'I', 'N', '1'};
 
 std::string fmt(double v) { return trench::text::fmt(v, 17); }
 
+// The keys the summary has always written, in their order (a saved bin's summary is compared line
+// by line: keeping them keeps older states valid). Then the keys of a term with a switch (the
+// bond's) while it is on, and any other key a term declares only where it differs from its default.
+constexpr const char* kSummaryKeys[] = {"restitution",     "static_friction", "rolling_friction", "rolling_model",
+                                        "rolling_damping", "surface_energy",  "damping_model",    "bond"};
+
 void summary_interaction(std::ostringstream& os, const std::string& key, const InteractionParams& p) {
-  os << key << ".restitution = " << fmt(p.restitution) << "\n";
-  os << key << ".static_friction = " << fmt(p.static_friction) << "\n";
-  os << key << ".rolling_friction = " << fmt(p.rolling_friction) << "\n";
-  os << key << ".rolling_model = " << to_string(p.rolling_model) << "\n";
-  os << key << ".rolling_damping = " << fmt(p.rolling_damping) << "\n";
-  os << key << ".surface_energy = " << fmt(p.surface_energy) << "\n";
-  os << key << ".damping_model = " << (p.damping_rule == DampingRule::Edem ? "edem" : "exact") << "\n";
-  os << key << ".bond = " << (p.bond.enabled ? "true" : "false") << "\n";
-  if (p.bond.enabled) {
-    const BondParams& b = p.bond;
-    os << key << ".bond_normal_stiffness = " << fmt(b.normal_stiffness) << "\n";
-    os << key << ".bond_shear_stiffness = " << fmt(b.shear_stiffness) << "\n";
-    os << key << ".bond_normal_strength = " << fmt(b.normal_strength) << "\n";
-    os << key << ".bond_shear_strength = " << fmt(b.shear_strength) << "\n";
-    os << key << ".bond_disk_scale = " << fmt(b.disk_scale) << "\n";
-    os << key << ".bond_contact_radius_factor = " << fmt(b.contact_radius_factor) << "\n";
-    os << key << ".bond_break_on_separation = " << (b.break_on_separation ? "true" : "false") << "\n";
-    os << key << ".bond_stiffness_spread = " << fmt(b.stiffness_spread) << "\n";
-    os << key << ".bond_strength_spread = " << fmt(b.strength_spread) << "\n";
+  auto line = [&](const terms::ParamSpec& s) { os << key << "." << s.key << " = " << s.format(s.get(p)) << "\n"; };
+  for (const char* k : kSummaryKeys) line(*terms::find_param(k)->spec);
+  for (const auto& q : terms::interaction_params()) {
+    if (std::find_if(std::begin(kSummaryKeys), std::end(kSummaryKeys),
+                     [&](const char* k) { return std::strcmp(k, q.spec->key) == 0; }) != std::end(kSummaryKeys))
+      continue;
+    const terms::ParamSpec* sw = nullptr;
+    if (q.term)
+      for (const auto& s : q.term->params)
+        if (s.is_switch) sw = &s;
+    if (sw ? sw->get(p) != 0 : q.spec->get(p) != q.spec->def) line(*q.spec);
   }
 }
 

@@ -20,6 +20,7 @@
 #include "calibration/refinement.hpp"
 #include "calibration/regression.hpp"
 #include "dem/hash.hpp"
+#include "dem/terms/registry.hpp"
 
 namespace trench::calibration_pipeline {
 
@@ -30,28 +31,23 @@ using namespace detail;
 
 namespace {
 
-// [lab.soil] keys a factor may set, each with the smallest value it admits.
-struct KeyRule {
-  const char* key;
-  double min;
-  bool strict;   // value must be > min (else >= min)
-};
-constexpr KeyRule kKeys[] = {
-    {"density", 0, true},           {"shear_modulus", 0, true},
-    {"youngs_modulus", 0, true},    {"restitution", 0, true},
-    {"static_friction", 0, false},  {"rolling_friction", 0, false},
-    {"rolling_damping", 0, false},  {"surface_energy", 0, false},
-    {"bond_normal_stiffness", 0, true}, {"bond_shear_stiffness", 0, true},
-    {"bond_normal_strength", 0, true},  {"bond_shear_strength", 0, true},
-    {"bond_disk_scale", 0, true},   {"steel_restitution", 0, true},
-    {"steel_static_friction", 0, false}, {"steel_rolling_friction", 0, false},
-    {"steel_surface_energy", 0, false},
+// [lab.soil] keys a factor may set, each with the values it admits: the material's moduli and
+// density, and every numeric interaction key the contact terms declare (dem/terms/registry.hpp),
+// with "steel_" before those of the soil-steel pair (which has no bond).
+constexpr dem::terms::ParamSpec kMaterialKeys[] = {
+    {.key = "density", .unit = "kg/m^3", .meaning = "particle density", .lo = {0.0, false}},
+    {.key = "shear_modulus", .unit = "Pa", .meaning = "shear modulus G", .lo = {0.0, false}},
+    {.key = "youngs_modulus", .unit = "Pa", .meaning = "Young's modulus E", .lo = {0.0, false}},
 };
 
-const KeyRule* rule_for(const std::string& key) {
-  for (const auto& k : kKeys)
+const dem::terms::ParamSpec* rule_for(const std::string& key) {
+  for (const auto& k : kMaterialKeys)
     if (key == k.key) return &k;
-  return nullptr;
+  const bool steel = key.rfind("steel_", 0) == 0;
+  const dem::terms::InteractionParam* q = dem::terms::find_param(steel ? key.substr(6) : key);
+  if (!q || q->spec->type != dem::terms::ParamType::Number) return nullptr;
+  if (steel && q->term && std::string(q->term->slot) == "bond") return nullptr;
+  return q->spec;
 }
 
 // Loads the case text as a lab case (through a temporary file), so a design point is checked
@@ -164,12 +160,11 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
       for (const auto& [key, val] : *lt) {
         const std::string ks(key.str());
         const std::string where = p.layer_parameters + ":" + std::to_string(val.source().begin.line) + ": layers." + tg.layer + "." + ks;
-        const KeyRule* kr = rule_for(ks);
+        const dem::terms::ParamSpec* kr = rule_for(ks);
         if (!kr) throw CaseError(where + ": expected a [lab.soil] key (rolling_friction, surface_energy, bond_*, steel_*, ...)");
         if (keys.count(ks)) throw CaseError(where + ": is a factor of this plan; a layer parameter must be one the plan does not vary");
         const std::optional<double> v = val.value<double>();
-        if (!v || !std::isfinite(*v) || (kr->strict ? !(*v > kr->min) : !(*v >= kr->min)))
-          throw CaseError(where + ": expected a finite number " + (kr->strict ? "> " : ">= ") + fmt(kr->min));
+        if (!v || !kr->admits(*v)) throw CaseError(where + ": expected " + kr->expected_text());
         kv.emplace_back(ks, *v);
       }
       p.layer_fixed.emplace_back(tg.layer, kv);
@@ -205,10 +200,10 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
       sr.fail("factors", "2 to " + std::to_string(p.screen_runs - 3) + " candidates (at least 2 of the " +
                              std::to_string(p.screen_runs - 1) + " columns are left as dummies for the error)");
     for (const auto& f : p.screen_factors) {
-      const KeyRule* kr = rule_for(f.key);
-      if (kr->strict ? !(f.low > kr->min) : !(f.low >= kr->min))
+      const dem::terms::ParamSpec* kr = rule_for(f.key);
+      if (!kr->admits(f.low))
         throw CaseError(path + ": [calibration.screen] factor " + f.name + " (" + f.key + "): low = " + fmt(f.low) + ", expected " +
-                        (kr->strict ? "> " : ">= ") + fmt(kr->min));
+                        kr->expected_text());
     }
     sr.finish();
   }
@@ -252,11 +247,11 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
   for (Eigen::Index i = 0; i < D.rows(); ++i) {
     const std::vector<double> v = natural_of(p, D.row(i).transpose());
     for (std::size_t j = 0; j < v.size(); ++j) {
-      const KeyRule* kr = rule_for(p.factors[j].key);
-      if (kr->strict ? !(v[j] > kr->min) : !(v[j] >= kr->min))
+      const dem::terms::ParamSpec* kr = rule_for(p.factors[j].key);
+      if (!kr->admits(v[j]))
         throw CaseError(path + ": [calibration] factor " + p.factors[j].name + " (" + p.factors[j].key + "): design point " +
-                        std::to_string(i + 1) + " sets " + fmt(v[j]) + ", expected " + (kr->strict ? "> " : ">= ") +
-                        fmt(kr->min) + " (narrow the range: a CCD's axial points lie at +-" +
+                        std::to_string(i + 1) + " sets " + fmt(v[j]) + ", expected " + kr->expected_text() +
+                        " (narrow the range: a CCD's axial points lie at +-" +
                         fmt(calibration::rotatable_alpha(static_cast<int>(p.factors.size()))) + " half-ranges)");
     }
     check_case_text(point_case_text(p, v, "", p.base_seed + i), p.test, path + ": design point " + std::to_string(i + 1));

@@ -28,6 +28,18 @@ enum class Mix {
   All,          // boolean and
 };
 
+// The mixed value of a and b by rule m.
+inline double mixed(Mix m, double a, double b) {
+  switch (m) {
+    case Mix::First: return a;
+    case Mix::Arithmetic: return 0.5 * (a + b);
+    case Mix::Geometric: return std::sqrt(a * b);
+    case Mix::Min: return a < b ? a : b;
+    case Mix::All: return a != 0 && b != 0 ? 1.0 : 0.0;
+  }
+  return a;
+}
+
 struct Bound {
   double value;
   bool closed;   // the bound itself is admitted

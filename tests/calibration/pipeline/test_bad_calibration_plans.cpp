@@ -79,7 +79,7 @@ TEST_CASE("bad calibration plans: one line naming the file, the line and key, an
       {"unknown factor key", "high = 15\n", "high = 15\nstep = 1\n", {":17:", "[calibration.factors[1]] unknown key 'step'"}},
       {"one factor", kFactor2, "", {"'factors'", "expected 2 to 6 [[calibration.factors]]"}},
       {"design points below the key's minimum", "low = 0.1", "low = 0.0",
-       {"factor X3 (rolling_friction): design point", "expected >= 0", "narrow the range"}},
+       {"factor X3 (rolling_friction): design point", "expected a number >= 0", "narrow the range"}},
       {"unknown target layer", "layer = \"surface\"", "layer = \"topsoil\"",
        {":18:", "[calibration.targets[0]]", "'layer'", "expected \"surface\", \"middle\" or \"deep\""}},
       {"target as text", "value = 30.0", "value = \"30 deg\"", {":19:", "'value'", "expected a number"}},
