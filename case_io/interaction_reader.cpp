@@ -61,13 +61,17 @@ void read_interaction(TableReader& r, dem::InteractionParams& p, const Interacti
     const ParamSpec& s = *q.spec;
     if (s.is_switch || (bond_term(q.term) && !how.bonds)) continue;
     const ParamSpec* sw = q.term ? switch_of(*q.term) : nullptr;
-    const bool on = !sw || sw->get(p) != 0;
     // an entry's keys of a switched-off term are not read: finish() refuses them as unknown
-    if (entry && !on) continue;
+    if (entry && sw && sw->get(p) == 0) continue;
     const std::string key = how.prefix + s.key;
     if (r.has(key)) {
       s.set(p, read_value(r, s, key));
-    } else if (s.required && on) {
+      continue;
+    }
+    // a required key is needed where its term is on: switched on, or chosen by the slot selectors
+    // read above (the linear spring-dashpot's stiffness where normal_model selects it)
+    const bool on = sw ? sw->get(p) != 0 : q.term && dem::terms::is_active(*q.term, p);
+    if (s.required && on) {
       if (entry) r.fail(key, s.type == ParamType::Number ? "a number" : s.expected_text());
       if (!s.admits(s.get(p)))
         r.fail(key, s.expected_text() + (sw ? " (" + how.prefix + sw->key + " = true needs it)" : std::string()));

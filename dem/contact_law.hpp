@@ -1,6 +1,8 @@
 #pragma once
 // The contact law of one contact: the terms of its interaction-table entry, run in slot order
-// (normal or cohesion -> damping -> tangential -> rolling). Used unchanged for particle–particle,
+// (normal or cohesion -> damping -> tangential -> rolling). The composition is written here, by
+// hand and at compile time: a term with a model choice is a branch on a flag of the pair's
+// resolved ContactLaw (L.jkr, L.linear, L.rolling), never a lookup or a virtual call. Used unchanged for particle–particle,
 // particle–wall and particle–triangle contacts; only the geometry differs (DESIGN.md §3).
 // Bonds (Bonding V2) act on bonded pairs in addition and live in dem/bonds.hpp.
 #include "dem/contact_geometry.hpp"
@@ -8,6 +10,7 @@
 #include "dem/terms/cohesion_jkr.hpp"
 #include "dem/terms/damping_tsuji.hpp"
 #include "dem/terms/normal_hertz.hpp"
+#include "dem/terms/normal_linear.hpp"
 #include "dem/terms/rolling_cdt.hpp"
 #include "dem/terms/rolling_epsd.hpp"
 #include "dem/terms/tangential_mindlin.hpp"
@@ -20,6 +23,9 @@ inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, cons
   bool active;
   if (L.jkr) {
     active = terms::CohesionJkr::normal(g, L, *h.flags, nr, h.jkr_s);
+  } else if (L.linear) [[unlikely]] {
+    active = g.delta > 0;
+    if (active) nr = terms::NormalLinearSpringDashpot::normal(g, L);
   } else {
     active = g.delta > 0;
     if (active) nr = terms::NormalHertz::normal(g, L);
@@ -30,8 +36,13 @@ inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, cons
     return;
   }
   out.touching = true;
-  double fd = terms::DampingTsuji::normal(g, L, nr);
-  if (!L.jkr && nr.f_elastic + fd < 0) fd = -nr.f_elastic;   // no tension without adhesion
+  double fd;
+  if (L.linear) [[unlikely]] {
+    fd = terms::NormalLinearSpringDashpot::damping(g, L);    // not clamped (normal_linear.hpp)
+  } else {
+    fd = terms::DampingTsuji::normal(g, L, nr);
+    if (!L.jkr && nr.f_elastic + fd < 0) fd = -nr.f_elastic;   // no tension without adhesion
+  }
   const Vec3 ft = h.shear ? terms::TangentialMindlin::force(g, L, nr, *h.shear) : Vec3::Zero();
   out.fn_elastic = nr.f_elastic;
   out.fn_damping = fd;

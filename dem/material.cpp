@@ -1,6 +1,8 @@
 #include "dem/material.hpp"
 
 #include "dem/terms/damping_tsuji.hpp"
+#include "dem/terms/normal_linear.hpp"
+#include "dem/terms/registry.hpp"
 
 #include <algorithm>
 #include <numbers>
@@ -90,6 +92,9 @@ void MaterialTable::set_interaction(int a, int b, const InteractionParams& p) {
   if (!std::isfinite(p.rolling_friction) || p.rolling_friction < 0) fail(who + "rolling_friction must be >= 0");
   if (!std::isfinite(p.surface_energy) || p.surface_energy < 0) fail(who + "surface_energy must be >= 0 J/m^2");
   if (!std::isfinite(p.rolling_damping) || p.rolling_damping < 0) fail(who + "rolling_damping must be >= 0");
+  if (p.normal_model == NormalModel::LinearSpringDashpot && !finite_pos(p.normal_stiffness))
+    fail(who + "normal_stiffness must be finite and > 0 N/m with normal_model linear_spring_dashpot");
+  terms::check_combination(p, "'" + materials_.at(a).name + "'-'" + materials_.at(b).name + "'");
   if (p.bond.enabled) {
     const BondParams& b = p.bond;
     for (auto [v, n] : {std::pair{b.normal_stiffness, "bond_normal_stiffness"},
@@ -136,6 +141,11 @@ void MaterialTable::resolve(int a, int b) {
     L.jkr_c = 2.0 * std::sqrt(pi * L.gamma / L.E_star);
     L.jkr_dc3 = 27.0 * pi * pi * L.gamma * L.gamma / (16.0 * L.E_star * L.E_star);
     L.jkr_f = 4.0 * std::sqrt(pi * L.gamma * L.E_star);
+  }
+  if (p.normal_model == NormalModel::LinearSpringDashpot) {
+    L.linear = true;
+    L.lsd_k = p.normal_stiffness;
+    L.lsd_zeta = terms::NormalLinearSpringDashpot::damping_ratio(p.restitution);
   }
   L.bond = p.bond;
   laws_[a * n_ + b] = L;

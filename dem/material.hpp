@@ -22,6 +22,7 @@ struct Material {
 
 enum class RollingModel { None, ConstantTorque, ElasticPlastic };
 enum class DampingRule { Exact, Edem };   // see dem/terms/damping_tsuji.hpp
+enum class NormalModel { Hertz, LinearSpringDashpot };   // dem/terms/normal_hertz.hpp, normal_linear.hpp
 const char* to_string(RollingModel m);
 std::optional<RollingModel> rolling_model_from_string(const std::string& s);
 
@@ -51,6 +52,8 @@ struct InteractionParams {
   double rolling_damping = 0.3;      // eta_r of the elastic-plastic model, -
   double surface_energy = 0.0;       // gamma, J/m^2 (paper convention: work of adhesion 2 gamma)
   DampingRule damping_rule = DampingRule::Exact;
+  NormalModel normal_model = NormalModel::Hertz;
+  double normal_stiffness = 0.0;     // k_n of the linear spring-dashpot, N/m
   BondParams bond;
 };
 
@@ -69,6 +72,10 @@ struct ContactLaw {
   double jkr_c = 0;          // c = 2 sqrt(pi gamma / E*), m^0.5
   double jkr_dc3 = 0;        // 27 pi^2 gamma^2 / (16 E*^2): delta_c^3 = jkr_dc3 R* (tested without a cube root)
   double jkr_f = 0;          // 4 sqrt(pi gamma E*): adhesive force coefficient
+  // linear spring-dashpot normal law instead of Hertz + Tsuji (dem/terms/normal_linear.hpp):
+  bool linear = false;
+  double lsd_k = 0;          // k_n, N/m
+  double lsd_zeta = 0;       // damping ratio from the restitution
   BondParams bond;
 };
 

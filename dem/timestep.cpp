@@ -63,6 +63,7 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
     const double Sn = 2 * L.E_star * a, St = 8 * L.G_star * a;
     rep.limits.push_back({"hertz " + tag, 2 * std::sqrt(mstar / Sn)});
     rep.limits.push_back({"mindlin " + tag, 2 * std::sqrt(mstar / 3.5 / St)});
+    if (L.linear) rep.limits.push_back({"linear " + tag, 2 * std::sqrt(mstar / L.lsd_k)});   // normal_linear.hpp
     if (L.rolling == RollingModel::ElasticPlastic) {
       const double kr = 2.25 * Sn * L.mu_r * L.mu_r * R * R;
       rep.limits.push_back({"rolling " + tag, 2 * std::sqrt(Iroll / kr)});

@@ -9,6 +9,7 @@
 #include "dem/terms/cohesion_jkr.hpp"
 #include "dem/terms/damping_tsuji.hpp"
 #include "dem/terms/normal_hertz.hpp"
+#include "dem/terms/normal_linear.hpp"
 #include "dem/terms/rolling_cdt.hpp"
 #include "dem/terms/rolling_epsd.hpp"
 #include "dem/terms/tangential_mindlin.hpp"
@@ -23,7 +24,14 @@ constexpr Choice kRollingModels[] = {{"none", static_cast<int>(RollingModel::Non
                                      {"cdt", static_cast<int>(RollingModel::ConstantTorque), false},
                                      {"elastic_plastic", static_cast<int>(RollingModel::ElasticPlastic)},
                                      {"epsd", static_cast<int>(RollingModel::ElasticPlastic), false}};
+constexpr Choice kNormalModels[] = {{"hertz", static_cast<int>(NormalModel::Hertz)},
+                                    {"linear_spring_dashpot", static_cast<int>(NormalModel::LinearSpringDashpot)}};
 constexpr ParamSpec kSelectors[] = {
+    {.key = "normal_model", .unit = "-", .meaning = "the normal slot's model", .type = ParamType::Choice,
+     .def = static_cast<int>(NormalModel::Hertz), .mix = Mix::First,
+     .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.normal_model)); },
+     .set = [](InteractionParams& p, double v) { p.normal_model = static_cast<NormalModel>(static_cast<int>(v)); },
+     .choices = kNormalModels},
     {.key = "rolling_model", .unit = "-", .meaning = "the rolling slot's model (rolling needs rolling_friction > 0)",
      .type = ParamType::Choice, .def = static_cast<int>(RollingModel::ConstantTorque), .mix = Mix::First,
      .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.rolling_model)); },
@@ -86,7 +94,7 @@ std::string ParamSpec::choice_list() const {
 // One row per term: adding a term is its file (with its TermDecl), a row here and its test.
 const std::vector<TermInfo>& registry() {
   static const std::vector<TermInfo> table = {
-      kNormalHertz, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
+      kNormalHertz, kNormalLinear, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
   };
   return table;
 }
@@ -120,7 +128,9 @@ const InteractionParam* find_param(std::string_view key) {
 
 std::vector<std::string> active_terms(const ContactLaw& L) {
   std::vector<std::string> out;
-  out.push_back(L.jkr ? "cohesion:jkr" : "normal:hertz");
+  if (L.linear) out.push_back("normal:linear_spring_dashpot");
+  if (L.jkr) out.push_back("cohesion:jkr");
+  else if (!L.linear) out.push_back("normal:hertz");
   out.push_back("damping:tsuji");
   out.push_back("tangential:mindlin");
   if (L.rolling == RollingModel::ConstantTorque) out.push_back("rolling:constant_torque");
@@ -132,6 +142,7 @@ std::vector<std::string> active_terms(const ContactLaw& L) {
 std::vector<std::string> active_terms(const InteractionParams& p) {
   ContactLaw L;
   L.jkr = p.surface_energy > 0;
+  L.linear = p.normal_model == NormalModel::LinearSpringDashpot;
   L.rolling = p.rolling_friction > 0 ? p.rolling_model : RollingModel::None;
   L.bond = p.bond;
   return active_terms(L);

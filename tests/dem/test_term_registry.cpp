@@ -108,3 +108,26 @@ TEST_CASE("registry: active terms and excluded combinations", "[dem][terms][regi
   CHECK_FALSE(is_active(*find_term("rolling", "constant_torque"), p));
   CHECK_NOTHROW(check_combination(p, "'a'-'b'"));
 }
+
+TEST_CASE("registry: a slot's selector offers every model registered in that slot", "[dem][terms][registry]") {
+  for (const char* slot : {"normal", "rolling"}) {
+    const InteractionParam* sel = find_param(std::string(slot) + "_model");
+    REQUIRE(sel);
+    CHECK(sel->term == nullptr);
+    for (const TermInfo& t : registry()) {
+      if (std::string(t.slot) != slot) continue;
+      double v = 0;
+      INFO(t.slot << ":" << t.model);
+      CHECK(sel->spec->parse_choice(t.model, v));
+    }
+  }
+  // the selector chooses the normal term; its required stiffness follows
+  InteractionParams p;
+  CHECK(is_active(*find_term("normal", "hertz"), p));
+  p.normal_model = NormalModel::LinearSpringDashpot;
+  CHECK(is_active(*find_term("normal", "linear_spring_dashpot"), p));
+  CHECK_FALSE(is_active(*find_term("normal", "hertz"), p));
+  p.surface_energy = 0.1;
+  CHECK_THROWS_WITH(check_combination(p, "'a'-'b'"),
+                    "interaction 'a'-'b': term normal:linear_spring_dashpot cannot be combined with cohesion:jkr");
+}
