@@ -2,8 +2,10 @@
 // The contact law of one contact: the terms of its interaction-table entry, run in slot order
 // (normal or cohesion -> damping -> tangential -> rolling). The composition is written here, by
 // hand and at compile time: a term with a model choice is a branch on a flag of the pair's
-// resolved ContactLaw (L.jkr, L.linear, L.rolling), never a lookup or a virtual call. Used unchanged for particle–particle,
-// particle–wall and particle–triangle contacts; only the geometry differs (DESIGN.md §3).
+// resolved ContactLaw (L.jkr, L.linear, L.rolling), never a lookup or a virtual call. A term
+// other pairs must not pay for is tested once at the top and kept out of line (evaluate_linear).
+// Used unchanged for particle–particle, particle–wall and particle–triangle contacts; only the
+// geometry differs (DESIGN.md §3).
 // Bonds (Bonding V2) act on bonded pairs in addition and live in dem/bonds.hpp.
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
@@ -17,32 +19,11 @@
 
 namespace dem {
 
-inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, const ContactHistory& h,
-                             ContactOutput& out) {
-  NormalResult nr;
-  bool active;
-  if (L.jkr) {
-    active = terms::CohesionJkr::normal(g, L, *h.flags, nr, h.jkr_s);
-  } else if (L.linear) [[unlikely]] {
-    active = g.delta > 0;
-    if (active) nr = terms::NormalLinearSpringDashpot::normal(g, L);
-  } else {
-    active = g.delta > 0;
-    if (active) nr = terms::NormalHertz::normal(g, L);
-  }
-  if (!active) {
-    if (h.shear) h.shear->setZero();
-    if (h.roll) h.roll->setZero();
-    return;
-  }
-  out.touching = true;
-  double fd;
-  if (L.linear) [[unlikely]] {
-    fd = terms::NormalLinearSpringDashpot::damping(g, L);    // not clamped (normal_linear.hpp)
-  } else {
-    fd = terms::DampingTsuji::normal(g, L, nr);
-    if (!L.jkr && nr.f_elastic + fd < 0) fd = -nr.f_elastic;   // no tension without adhesion
-  }
+namespace detail {
+
+// After the normal force: the tangential spring, its torques and the rolling torques (slot order).
+inline void tangential_and_rolling(const ContactGeometry& g, const ContactLaw& L, const ContactHistory& h,
+                                   const NormalResult& nr, double fd, ContactOutput& out) {
   const Vec3 ft = h.shear ? terms::TangentialMindlin::force(g, L, nr, *h.shear) : Vec3::Zero();
   out.fn_elastic = nr.f_elastic;
   out.fn_damping = fd;
@@ -55,6 +36,50 @@ inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, cons
     case RollingModel::ConstantTorque: terms::RollingCdt::torque(g, L, nr, out); break;
     case RollingModel::ElasticPlastic: terms::RollingEpsd::torque(g, L, nr, *h.roll, out); break;
   }
+}
+
+inline void clear_history(const ContactHistory& h) {
+  if (h.shear) h.shear->setZero();
+  if (h.roll) h.roll->setZero();
+}
+
+// A pair with the linear spring-dashpot normal law (dem/terms/normal_linear.hpp): its own damping,
+// not clamped. Kept out of line so that the Hertz / JKR path below is the code it was.
+[[gnu::noinline, gnu::cold]] inline void evaluate_linear(const ContactGeometry& g, const ContactLaw& L,
+                                                         const ContactHistory& h, ContactOutput& out) {
+  if (!(g.delta > 0)) {
+    clear_history(h);
+    return;
+  }
+  out.touching = true;
+  const NormalResult nr = terms::NormalLinearSpringDashpot::normal(g, L);
+  tangential_and_rolling(g, L, h, nr, terms::NormalLinearSpringDashpot::damping(g, L), out);
+}
+
+}  // namespace detail
+
+inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, const ContactHistory& h,
+                             ContactOutput& out) {
+  if (L.linear) [[unlikely]] {
+    detail::evaluate_linear(g, L, h, out);
+    return;
+  }
+  NormalResult nr;
+  bool active;
+  if (L.jkr) {
+    active = terms::CohesionJkr::normal(g, L, *h.flags, nr, h.jkr_s);
+  } else {
+    active = g.delta > 0;
+    if (active) nr = terms::NormalHertz::normal(g, L);
+  }
+  if (!active) {
+    detail::clear_history(h);
+    return;
+  }
+  out.touching = true;
+  double fd = terms::DampingTsuji::normal(g, L, nr);
+  if (!L.jkr && nr.f_elastic + fd < 0) fd = -nr.f_elastic;   // no tension without adhesion
+  detail::tangential_and_rolling(g, L, h, nr, fd, out);
 }
 
 }  // namespace dem
