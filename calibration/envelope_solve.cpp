@@ -6,7 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "calibration/inverse.hpp"   // halton_points
+#include "calibration/inverse.hpp"   // start_points
 
 namespace calibration {
 
@@ -43,6 +43,16 @@ double objective(const std::vector<double>& xv, std::vector<double>& grad, void*
     std::copy(g.data(), g.data() + g.size(), grad.begin());
   }
   return s + p->mu * (x - p->anchor).squaredNorm();
+}
+
+// One local solve; x holds the best point found whatever the stop (roundoff, a generic failure).
+void optimise(nlopt::opt& opt, std::vector<double>& x) {
+  double f = 0;
+  try {
+    opt.optimize(x, f);
+  } catch (const nlopt::roundoff_limited&) {
+  } catch (const std::runtime_error&) {
+  }
 }
 
 // S below this is a hit (a relative miss of 1e-7 at every response): such points tie.
@@ -102,13 +112,7 @@ EnvelopeSolution envelope_solve(const std::vector<PolynomialModel>& models, cons
   p.anchor = o.anchor.size() ? o.anchor : Eigen::VectorXd(0.5 * (lo + hi));
   if (p.anchor.size() != k) throw std::invalid_argument("envelope solve: anchor size");
 
-  Eigen::MatrixXd starts(o.n_starts + 1, k);
-  starts.row(0) = (0.5 * (lo + hi)).transpose();
-  if (o.n_starts > 0) {
-    const Eigen::MatrixXd u = halton_points(o.n_starts, k);
-    for (int i = 0; i < o.n_starts; ++i)
-      starts.row(i + 1) = (lo.array() + u.row(i).transpose().array() * (hi - lo).array()).transpose();
-  }
+  const Eigen::MatrixXd starts = start_points(lo, hi, o.n_starts);
   const std::vector<double> lov(lo.data(), lo.data() + k), hiv(hi.data(), hi.data() + k);
   Eigen::VectorXd best;
   double best_s = INFINITY, best_d = INFINITY;
@@ -122,12 +126,7 @@ EnvelopeSolution envelope_solve(const std::vector<PolynomialModel>& models, cons
     a.set_ftol_abs(1e-30);
     a.set_xtol_rel(1e-12);
     a.set_maxeval(o.max_eval);
-    double f = 0;
-    try {
-      a.optimize(x, f);
-    } catch (const nlopt::roundoff_limited&) {   // x holds the best point found
-    } catch (const std::runtime_error&) {
-    }
+    optimise(a, x);
     const Eigen::VectorXd xe = Eigen::Map<const Eigen::VectorXd>(x.data(), k).cwiseMax(lo).cwiseMin(hi);
     const double ss = sum_of_squares(p, xe, nullptr);
     const double d = (xe - p.anchor).norm();
@@ -152,12 +151,7 @@ EnvelopeSolution envelope_solve(const std::vector<PolynomialModel>& models, cons
     b.set_xtol_rel(1e-12);
     b.set_ftol_abs(1e-18);
     b.set_maxeval(o.max_eval);
-    double f = 0;
-    try {
-      b.optimize(x, f);
-    } catch (const nlopt::roundoff_limited&) {
-    } catch (const std::runtime_error&) {
-    }
+    optimise(b, x);
     const Eigen::VectorXd xp = Eigen::Map<const Eigen::VectorXd>(x.data(), k).cwiseMax(lo).cwiseMin(hi);
     const double sp = sum_of_squares(p, xp, nullptr);
     if (sp <= lv.bound && (xp - p.anchor).norm() < best_d) {

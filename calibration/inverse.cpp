@@ -96,6 +96,18 @@ Eigen::MatrixXd halton_points(int n, int dim) {
   return h;
 }
 
+Eigen::MatrixXd start_points(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, int n_halton) {
+  const int k = static_cast<int>(lo.size());
+  Eigen::MatrixXd starts(n_halton + 1, k);
+  starts.row(0) = (0.5 * (lo + hi)).transpose();
+  if (n_halton > 0) {
+    const Eigen::MatrixXd u = halton_points(n_halton, k);
+    for (int i = 0; i < n_halton; ++i)
+      starts.row(i + 1) = (lo.array() + u.row(i).transpose().array() * (hi - lo).array()).transpose();
+  }
+  return starts;
+}
+
 InverseResult inverse_solve(const PolynomialModel& model, double target,
                             const InverseOptions& o) {
   const int k = model.factors();
@@ -110,13 +122,7 @@ InverseResult inverse_solve(const PolynomialModel& model, double target,
   if (prob.anchor.size() != k) throw std::invalid_argument("inverse solve: anchor size");
 
   const std::vector<double> lov(lo.data(), lo.data() + k), hiv(hi.data(), hi.data() + k);
-  Eigen::MatrixXd starts(o.n_starts + 1, k);
-  starts.row(0) = (0.5 * (lo + hi)).transpose();
-  if (o.n_starts > 0) {
-    const Eigen::MatrixXd u = halton_points(o.n_starts, k);
-    for (int i = 0; i < o.n_starts; ++i)
-      starts.row(i + 1) = (lo.array() + u.row(i).transpose().array() * (hi - lo).array()).transpose();
-  }
+  const Eigen::MatrixXd starts = start_points(lo, hi, o.n_starts);
 
   InverseResult res;
   double best_abs = INFINITY;

@@ -43,6 +43,10 @@ struct InverseResult {
 InverseResult inverse_solve(const PolynomialModel& model, double target,
                             const InverseOptions& options = {});
 
+// The start points of the multistart solves (inverse_solve, envelope_solve): the centre of the box
+// [lo, hi], then n_halton points of the Halton sequence scaled into it; one row each.
+Eigen::MatrixXd start_points(const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, int n_halton);
+
 // The first n points of the Halton sequence in [0,1)^dim (bases = the first dim primes),
 // skipping the origin. dim <= 32.
 Eigen::MatrixXd halton_points(int n, int dim);

@@ -283,7 +283,7 @@ Direct run_direct(const Context& c, const fs::path& out_dir) {
   const CalibrationPlan& plan = c.plan;
   Direct out;
   if (!plan.direct) return out;
-  const int k = c.k, RV = c.RV;
+  const int RV = c.RV;
   std::ostringstream dcsv;
   dcsv << "layer,evaluation";
   for (const auto& f : plan.factors) dcsv << "," << f.key;
@@ -311,21 +311,10 @@ Direct run_direct(const Context& c, const fs::path& out_dir) {
       out.runs += Rd;
       return rel * rel;
     };
-    calibration::DirectOptions o;
-    o.lower = Eigen::VectorXd::Constant(k, -1);
-    o.upper = Eigen::VectorXd::Constant(k, 1);
-    o.max_evaluations = plan.direct_max_evaluations;
-    o.stop_value = plan.direct_tolerance * plan.direct_tolerance;
-    o.initial_step = 0.5;
-    const calibration::DirectResult dres = calibration::bobyqa_minimise(objective, Eigen::VectorXd::Zero(k), o);
-    const Eigen::VectorXd xb = dres.best_evaluation().x;
-    std::vector<PointJob> vj;
-    for (int r = 0; r < RV; ++r) {
-      vj.push_back(c.job_for("direct verify " + tg.layer + (RV > 1 ? "." + std::to_string(r + 1) : ""), natural_of(plan, xb), tg.layer,
-                             plan.base_seed + 3000 + static_cast<long long>(t) + 10000LL * r));
-      vj.back().may_fail = true;
-    }
-    const std::vector<PointResult> vr = c.evaluate(vj);
+    const DirectSearch ds = direct_search(c, t, objective);
+    const calibration::DirectResult& dres = ds.result;
+    const Eigen::VectorXd& xb = ds.best;
+    const std::vector<PointResult>& vr = ds.verification;
     out.runs += RV;
     const Verification vf = verification_of(vr, "direct verification of " + tg.layer);
     const std::vector<double>& runs = vf.runs;
@@ -357,6 +346,28 @@ Direct run_direct(const Context& c, const fs::path& out_dir) {
               {"dem_runs", out.runs},
               {"worst_verification_error", out.worst}};
   return out;
+}
+
+DirectSearch direct_search(const Context& c, std::size_t t, const std::function<double(const Eigen::VectorXd&)>& objective) {
+  const CalibrationPlan& plan = c.plan;
+  const auto& tg = plan.targets[t];
+  calibration::DirectOptions o;
+  o.lower = Eigen::VectorXd::Constant(c.k, -1);
+  o.upper = Eigen::VectorXd::Constant(c.k, 1);
+  o.max_evaluations = plan.direct_max_evaluations;
+  o.stop_value = plan.direct_tolerance * plan.direct_tolerance;
+  o.initial_step = 0.5;
+  DirectSearch ds;
+  ds.result = calibration::bobyqa_minimise(objective, Eigen::VectorXd::Zero(c.k), o);
+  ds.best = ds.result.best_evaluation().x;
+  std::vector<PointJob> vj;
+  for (int r = 0; r < c.RV; ++r) {
+    vj.push_back(c.job_for("direct verify " + tg.layer + (c.RV > 1 ? "." + std::to_string(r + 1) : ""), natural_of(plan, ds.best), tg.layer,
+                           plan.base_seed + 3000 + static_cast<long long>(t) + 10000LL * r));
+    vj.back().may_fail = true;
+  }
+  ds.verification = c.evaluate(vj);
+  return ds;
 }
 
 ordered_json calibration_json(const Context& c, const ordered_json& screen_stages, const Design& d, const ordered_json& fit_json,

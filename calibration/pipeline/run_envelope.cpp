@@ -215,7 +215,7 @@ ordered_json run_envelope_calibration(const CalibrationPlan& plan, const fs::pat
   fs::create_directories(out_dir);
   const Context c(plan, evaluate);
   const std::size_t M = plan.responses(), T = c.T;
-  const int RV = c.RV, k = c.k;
+  const int RV = c.RV;
   constexpr double kBar = 0.05;
   std::vector<std::string> names;
   for (const auto& f : plan.factors) names.push_back(f.name);
@@ -304,21 +304,10 @@ ordered_json run_envelope_calibration(const CalibrationPlan& plan, const fs::pat
         direct_runs += Rd;
         return f;
       };
-      calibration::DirectOptions o;
-      o.lower = Eigen::VectorXd::Constant(k, -1);
-      o.upper = Eigen::VectorXd::Constant(k, 1);
-      o.max_evaluations = plan.direct_max_evaluations;
-      o.stop_value = plan.direct_tolerance * plan.direct_tolerance;
-      o.initial_step = 0.5;
-      const calibration::DirectResult dres = calibration::bobyqa_minimise(objective, Eigen::VectorXd::Zero(k), o);
-      const Eigen::VectorXd xb = dres.best_evaluation().x;
-      std::vector<PointJob> vj;
-      for (int r = 0; r < RV; ++r) {
-        vj.push_back(c.job_for("direct verify " + tg.layer + (RV > 1 ? "." + std::to_string(r + 1) : ""), natural_of(plan, xb), tg.layer,
-                               plan.base_seed + 3000 + static_cast<long long>(t) + 10000LL * r));
-        vj.back().may_fail = true;
-      }
-      const std::vector<PointResult> vr = c.evaluate(vj);
+      const DirectSearch ds = direct_search(c, t, objective);
+      const calibration::DirectResult& dres = ds.result;
+      const Eigen::VectorXd& xb = ds.best;
+      const std::vector<PointResult>& vr = ds.verification;
       direct_runs += RV;
       const EnvelopeRuns v = envelope_runs(vr, M, "direct verification of " + tg.layer);
       ordered_json j = {{"layer", tg.layer},

@@ -2,12 +2,14 @@
 // The stages of run_calibration (calibration/pipeline/calibrate.hpp), one function each, in the
 // order it calls them; internal to the pipeline (run_calibration.cpp, calibration_report.cpp).
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "calibration/direct_search.hpp"
 #include "calibration/inverse.hpp"
 #include "calibration/pipeline/calibrate.hpp"
 #include "calibration/refinement.hpp"
@@ -69,6 +71,17 @@ struct Direct {
   double worst = 0;
 };
 Direct run_direct(const Context& c, const std::filesystem::path& out_dir);
+
+// The direct route for target t, shared by run_direct and the envelope route: BOBYQA on
+// `objective` from the box centre (initial radius 0.5, the plan's budget, stop at tolerance^2),
+// then its best point run `verify_replicates` times with fresh packings (seeds base + 3000 + t +
+// 10000 r; a run may fail and is then left out).
+struct DirectSearch {
+  calibration::DirectResult result;
+  Eigen::VectorXd best;
+  std::vector<PointResult> verification;
+};
+DirectSearch direct_search(const Context& c, std::size_t t, const std::function<double(const Eigen::VectorXd&)>& objective);
 
 // calibration.json (without the pictures)
 nlohmann::ordered_json calibration_json(const Context& c, const nlohmann::ordered_json& screen_stages, const Design& d,

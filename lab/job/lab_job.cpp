@@ -17,11 +17,15 @@
 namespace trench::jobs {
 
 namespace {
-std::string slurp(const std::string& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+
+// The run's last files: the pictures in summary.json (or why there are none), summary.json and
+// case.toml, then the folder committed (runs/run_output.hpp).
+void commit_run(RunOutput& out, nlohmann::json& j, const LabPictureFiles& pics, const std::string& source) {
+  j["pictures"] = pics.files;
+  if (!pics.skipped.empty()) j["pictures_skipped"] = pics.skipped;
+  write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
+  write_file_atomic(out.file("case.toml"), source);
+  out.commit();
 }
 
 nlohmann::json soil_json(const lab::LabSoil& s, const std::string& layer) {
@@ -57,7 +61,7 @@ nlohmann::json soil_json(const lab::LabSoil& s, const std::string& layer) {
 int run_lab_aor_job(const std::string& case_path, const std::string& out_dir, int threads, const AorPictureFn& pictures) {
   cases::LabCase lc;
   cases::load_lab_case(case_path, lc, "aor");
-  const std::string source = slurp(case_path);
+  const std::string source = cases::read_text(case_path);
   lab::AorSpec& spec = lc.aor;
   if (threads > 0) spec.soil.threads = threads;
   std::fprintf(stderr, "lab aor: layer %s, tube %.4g m (%.1f d_max) filled %.4g m, lift %.4g m/s, d_mean %.3g mm\n",
@@ -137,11 +141,7 @@ int run_lab_aor_job(const std::string& case_path, const std::string& out_dir, in
   LabPictureFiles pics;
   if (pictures) pics = pictures(out.file(""), rep, "lab aor (" + lc.layer + ")");
   else pics.skipped = "--no-pictures";
-  j["pictures"] = pics.files;
-  if (!pics.skipped.empty()) j["pictures_skipped"] = pics.skipped;
-  write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
-  write_file_atomic(out.file("case.toml"), source);
-  out.commit();
+  commit_run(out, j, pics, source);
   std::fprintf(stderr, "lab aor: %zu particles, %lld steps, %.1f s: angle of repose %.2f +- %.2f deg (%d flanks)\n",
                rep.particles, rep.steps, rep.wall_seconds, rep.pile.angle_deg, rep.pile.angle_std_deg, rep.pile.valid_flanks);
   if (!pics.skipped.empty() && pictures) std::fprintf(stderr, "lab aor: PNG skipped: %s\n", pics.skipped.c_str());
@@ -152,7 +152,7 @@ int run_lab_aor_job(const std::string& case_path, const std::string& out_dir, in
 int run_lab_shear_job(const std::string& case_path, const std::string& out_dir, int threads, const ShearPictureFn& pictures) {
   cases::LabCase lc;
   cases::load_lab_case(case_path, lc, "shear");
-  const std::string source = slurp(case_path);
+  const std::string source = cases::read_text(case_path);
   lab::ShearSpec& spec = lc.shear;
   if (threads > 0) spec.soil.threads = threads;
   std::fprintf(stderr, "lab shear: layer %s, box %.4g m (%.1f d_max), %zu normal stress(es), %.4g m/s\n", lc.layer.c_str(),
@@ -252,11 +252,7 @@ int run_lab_shear_job(const std::string& case_path, const std::string& out_dir, 
   LabPictureFiles pics;
   if (pictures) pics = pictures(out.file(""), rep, "lab shear (" + lc.layer + ")");
   else pics.skipped = "--no-pictures";
-  j["pictures"] = pics.files;
-  if (!pics.skipped.empty()) j["pictures_skipped"] = pics.skipped;
-  write_file_atomic(out.file("summary.json"), j.dump(2) + "\n");
-  write_file_atomic(out.file("case.toml"), source);
-  out.commit();
+  commit_run(out, j, pics, source);
   for (const auto& r : rep.runs)
     std::fprintf(stderr, "lab shear: %.0f kPa: shear strength %.2f kPa at %.2f mm (sigma %.2f kPa, I = %.2e, %zu particles, %.1f s)\n",
                  r.target / 1e3, r.peak_tau / 1e3, 1e3 * r.peak_displacement, r.sigma_mean / 1e3, r.inertial_number,

@@ -71,15 +71,7 @@ TEST_CASE("calibration_pictures_draw_the_envelope_of_an_envelope_calibration", "
   const fs::path d = fs::temp_directory_path() / ("trench_calpics_env_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
-  {
-    std::ifstream in(fs::path(TRENCH_SOURCE_DIR) / "cases/lab/shear_tiny.toml");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
-    text.replace(text.find("normal_stress_kPa = [100]"), 25, "normal_stress_kPa = [25, 50, 100, 200]");
-    text.replace(text.find("shear_speed = 0.04"), 18, "shear_speed = 0.015");
-    std::ofstream(d / "base.toml") << text;
-  }
+  calibration_test_plans::write_envelope_base_case(d);
   std::ofstream(d / "plan.toml") << "[calibration]\ntest = \"shear\"\nbase_case = \"base.toml\"\ndesign = \"ccd\"\ncentre_points = 2\n"
                                     "envelope_kPa = [25, 50, 100, 200]\nverify_replicates = 3\n"
                                     "[[calibration.factors]]\nname = \"X9\"\nkey = \"static_friction\"\nlow = 0.4\nhigh = 0.8\n"

@@ -17,6 +17,7 @@
 #include "calibration/pipeline/calibrate.hpp"
 #include "calibration/pipeline/lab_runs.hpp"
 #include "case_io/case_reader.hpp"
+#include "tests/calibration/pipeline/calibration_test_plans.hpp"
 
 namespace fs = std::filesystem;
 using trench::calibration_pipeline::CalibrationPlan;
@@ -48,14 +49,7 @@ struct Dir {
     p = fs::temp_directory_path() / ("trench_calibrate_env_" + std::to_string(::getpid()));
     fs::remove_all(p);
     fs::create_directories(p);
-    // the tiny shear case at the four stresses, sheared slowly enough for 25 kPa (I <= 1e-3)
-    std::ifstream in(fs::path(TRENCH_SOURCE_DIR) / "cases/lab/shear_tiny.toml");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
-    text.replace(text.find("normal_stress_kPa = [100]"), 25, "normal_stress_kPa = [25, 50, 100, 200]");
-    text.replace(text.find("shear_speed = 0.04"), 18, "shear_speed = 0.015");
-    std::ofstream(p / "base.toml") << text;
+    calibration_test_plans::write_envelope_base_case(p);
   }
   ~Dir() { fs::remove_all(p); }
   fs::path plan(const std::string& targets, const std::string& extra = "") const {
