@@ -1,6 +1,7 @@
 trench_add_test(calibration_tests
   SOURCES
     printed.hpp
+    quadratic_model.hpp
     test_coding_terms.cpp
     test_csv.cpp
     test_designs.cpp

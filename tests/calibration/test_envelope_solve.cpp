@@ -1,4 +1,5 @@
 #include "calibration/envelope_solve.hpp"
+#include "tests/calibration/quadratic_model.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -6,24 +7,7 @@
 
 using namespace calibration;
 
-namespace {
-
-// y = sum_j c_j * term_j over the quadratic terms of k factors (1, x1.., x1*x2.., x1^2..).
-PolynomialModel quadratic(int k, std::initializer_list<double> c) {
-  PolynomialModel m;
-  for (int j = 0; j < k; ++j) {
-    std::string name = "x";
-    name += std::to_string(j + 1);
-    m.factor_names.push_back(name);
-  }
-  m.terms = model_terms(ModelKind::quadratic, k);
-  m.coefficients = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.terms.size()));
-  int i = 0;
-  for (double v : c) m.coefficients(i++) = v;
-  return m;
-}
-
-}  // namespace
+using calibration_test::quadratic;
 
 TEST_CASE("envelope solve: two responses, two factors, a reachable target is hit exactly", "[calibration][envelope]") {
   // y1 = 10 + 2 x1 + x2 + 0.5 x1^2, y2 = 20 - x1 + 3 x2 + 0.2 x1 x2; targets from x* = (0.3, -0.4)

@@ -1,4 +1,5 @@
 #include "calibration/inverse.hpp"
+#include "tests/calibration/quadratic_model.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -6,24 +7,7 @@
 
 using namespace calibration;
 
-namespace {
-
-// y = sum_j c_j * term_j over the quadratic terms of k factors.
-PolynomialModel quadratic(int k, std::initializer_list<double> c) {
-  PolynomialModel m;
-  for (int j = 0; j < k; ++j) {
-    std::string name = "x";  // (not "x" + ...: GCC 12 -Wrestrict false positive)
-    name += std::to_string(j + 1);
-    m.factor_names.push_back(name);
-  }
-  m.terms = model_terms(ModelKind::quadratic, k);
-  m.coefficients = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m.terms.size()));
-  int i = 0;
-  for (double v : c) m.coefficients(i++) = v;
-  return m;
-}
-
-}  // namespace
+using calibration_test::quadratic;
 
 TEST_CASE("inverse: both roots of a 1-D quadratic", "[calibration][inverse]") {
   const auto m = quadratic(1, {0.0, 0.0, 1.0});  // y = x^2
