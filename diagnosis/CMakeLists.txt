@@ -11,6 +11,7 @@ file(GLOB DIAGNOSIS_EFFECTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/effect
 
 add_library(trench_diagnosis STATIC
   recording.cpp
+  recording_write.cpp
   residuals.cpp
   effects.cpp
   effects_support.cpp
