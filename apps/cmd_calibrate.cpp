@@ -32,12 +32,23 @@ void print_start(const std::string& plan_path, const CalibrationPlan& plan, cons
 }
 
 void print_summary(const nlohmann::ordered_json& j, const std::string& out_dir) {
-  for (const auto& s : j["solutions"])
+  const bool envelope = j.value("mode", std::string()) == "envelope";
+  for (const auto& s : j["solutions"]) {
+    if (envelope) {
+      // an envelope: the DEM's line through its verified strengths, and the worst stress's miss
+      std::fprintf(stderr, "calibrate: %s: settings %s, DEM envelope c = %.4g kPa, phi = %.4g deg, worst stress %+.2f %%\n",
+                   s["layer"].get<std::string>().c_str(), s["settings"].dump().c_str(),
+                   s["verified_line"]["cohesion_kPa"].get<double>(), s["verified_line"]["friction_angle_deg"].get<double>(),
+                   100 * s["verification_error"].get<double>());
+      continue;
+    }
     std::fprintf(stderr, "calibrate: %s: target %.6g, settings %s, predicted %.6g, DEM %.6g (%+.2f %%)\n",
                  s["layer"].get<std::string>().c_str(), s["target"].get<double>(), s["settings"].dump().c_str(),
                  s["predicted"].get<double>(), s["verified"].get<double>(), 100 * s["verification_error"].get<double>());
-  std::fprintf(stderr, "calibrate: worst verification error %.2f %% (bar 3 %%: %s); wrote %s\n",
-               100 * j["worst_verification_error"].get<double>(), j["bar_met"].get<bool>() ? "met" : "missed", out_dir.c_str());
+  }
+  std::fprintf(stderr, "calibrate: worst verification error %.2f %% (bar %.0f %%: %s); wrote %s\n",
+               100 * j["worst_verification_error"].get<double>(), 100 * j.value("bar", 0.03),
+               j["bar_met"].get<bool>() ? "met" : "missed", out_dir.c_str());
 }
 
 }  // namespace
