@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "calibration/inverse.hpp"   // start_points
+#include "calibration/local_solve.hpp"
 
 namespace calibration {
 
@@ -43,16 +44,6 @@ double objective(const std::vector<double>& xv, std::vector<double>& grad, void*
     std::copy(g.data(), g.data() + g.size(), grad.begin());
   }
   return s + p->mu * (x - p->anchor).squaredNorm();
-}
-
-// One local solve; x holds the best point found whatever the stop (roundoff, a generic failure).
-void optimise(nlopt::opt& opt, std::vector<double>& x) {
-  double f = 0;
-  try {
-    opt.optimize(x, f);
-  } catch (const nlopt::roundoff_limited&) {
-  } catch (const std::runtime_error&) {
-  }
 }
 
 // S below this is a hit (a relative miss of 1e-7 at every response): such points tie.
@@ -117,7 +108,7 @@ EnvelopeSolution envelope_solve(const std::vector<PolynomialModel>& models, cons
   Eigen::VectorXd best;
   double best_s = INFINITY, best_d = INFINITY;
   for (Eigen::Index s = 0; s < starts.rows(); ++s) {
-    std::vector<double> x(starts.row(s).data(), starts.row(s).data() + k);
+    std::vector<double> x(static_cast<std::size_t>(k));
     for (int j = 0; j < k; ++j) x[static_cast<std::size_t>(j)] = starts(s, j);
     nlopt::opt a(nlopt::LD_LBFGS, static_cast<unsigned>(k));
     a.set_lower_bounds(lov);
@@ -126,7 +117,7 @@ EnvelopeSolution envelope_solve(const std::vector<PolynomialModel>& models, cons
     a.set_ftol_abs(1e-30);
     a.set_xtol_rel(1e-12);
     a.set_maxeval(o.max_eval);
-    optimise(a, x);
+    detail::run_local(a, x);
     const Eigen::VectorXd xe = Eigen::Map<const Eigen::VectorXd>(x.data(), k).cwiseMax(lo).cwiseMin(hi);
     const double ss = sum_of_squares(p, xe, nullptr);
     const double d = (xe - p.anchor).norm();
@@ -151,7 +142,7 @@ EnvelopeSolution envelope_solve(const std::vector<PolynomialModel>& models, cons
     b.set_xtol_rel(1e-12);
     b.set_ftol_abs(1e-18);
     b.set_maxeval(o.max_eval);
-    optimise(b, x);
+    detail::run_local(b, x);
     const Eigen::VectorXd xp = Eigen::Map<const Eigen::VectorXd>(x.data(), k).cwiseMax(lo).cwiseMin(hi);
     const double sp = sum_of_squares(p, xp, nullptr);
     if (sp <= lv.bound && (xp - p.anchor).norm() < best_d) {

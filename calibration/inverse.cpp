@@ -1,4 +1,5 @@
 #include "calibration/inverse.hpp"
+#include "calibration/local_solve.hpp"
 
 #include <nlopt.hpp>
 
@@ -9,6 +10,8 @@
 namespace calibration {
 
 namespace {
+
+using detail::run_local;
 
 constexpr int kPrimes[32] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29,  31,  37,  41,  43,  47,  53,
                              59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103, 107, 109, 113, 127, 131};
@@ -61,15 +64,6 @@ double level_constraint(const std::vector<double>& xv, std::vector<double>& grad
     std::copy(g.data(), g.data() + g.size(), grad.begin());
   }
   return p->model->predict(x) - p->target;
-}
-
-void run_local(nlopt::opt& opt, std::vector<double>& x) {
-  double f = 0.0;
-  try {
-    opt.optimize(x, f);
-  } catch (const nlopt::roundoff_limited&) {  // x holds the best point found
-  } catch (const std::runtime_error&) {        // generic failure; x still usable
-  }
 }
 
 // Newton steps along the gradient onto the level set, clipped to the box.

@@ -222,7 +222,8 @@ nlohmann::ordered_json run_envelope_calibration(const CalibrationPlan& plan, con
                                                 const Evaluator& evaluate, const PictureFn& pictures = {});
 
 /// The Mohr-Coulomb line tau = c + sigma tan(phi) through (sigma, tau) points by least squares
-/// (kPa, degrees; r2 of the fit); needs two distinct stresses.
+/// (lab::fit_mohr_coulomb, in kPa and degrees; r2 of the fit); std::invalid_argument without two
+/// distinct stresses.
 struct EnvelopeLine {
   double cohesion_kPa = 0, friction_angle_deg = 0, r2 = 0;
 };

@@ -10,33 +10,36 @@ namespace trench::calibration_pipeline {
 
 namespace fs = std::filesystem;
 
-double read_response(const fs::path& summary, const CalibrationPlan& plan) {
+namespace {
+
+nlohmann::json parse_summary(const fs::path& summary) {
   std::ifstream f(summary);
-  const nlohmann::json j = nlohmann::json::parse(f);
-  const std::string& key = plan.response;
+  return nlohmann::json::parse(f);
+}
+
+// summary.json's number `key` (at.empty()) or `key`'s number at `at` (a shear strength at a stress).
+double number_in(const nlohmann::json& j, const fs::path& summary, const std::string& key, const std::string& at) {
   if (!j.contains(key)) throw std::runtime_error(summary.string() + ": no '" + key + "'");
-  const nlohmann::json& v = plan.response_at.empty() ? j[key] : j[key].value(plan.response_at, nlohmann::json());
-  if (!v.is_number())
-    throw std::runtime_error(summary.string() + ": no number '" + key + (plan.response_at.empty() ? "" : "' at '" + plan.response_at) + "'");
+  const nlohmann::json& v = at.empty() ? j[key] : (j[key].is_object() ? j[key].value(at, nlohmann::json()) : nlohmann::json());
+  if (!v.is_number()) throw std::runtime_error(summary.string() + ": no number '" + key + (at.empty() ? "" : "' at '" + at) + "'");
   return v.get<double>();
 }
 
+}  // namespace
+
+double read_response(const fs::path& summary, const CalibrationPlan& plan) {
+  return number_in(parse_summary(summary), summary, plan.response, plan.response_at);
+}
+
 void read_responses(const fs::path& summary, const CalibrationPlan& plan, PointResult& r) {
+  const nlohmann::json j = parse_summary(summary);
   r.responses.clear();
   if (!plan.envelope()) {
-    r.response = read_response(summary, plan);
+    r.response = number_in(j, summary, plan.response, plan.response_at);
     r.responses = {r.response};
     return;
   }
-  std::ifstream f(summary);
-  const nlohmann::json j = nlohmann::json::parse(f);
-  const std::string& key = plan.response;
-  if (!j.contains(key) || !j[key].is_object()) throw std::runtime_error(summary.string() + ": no '" + key + "' table");
-  for (const auto& at : plan.envelope_keys) {
-    const nlohmann::json& v = j[key].value(at, nlohmann::json());
-    if (!v.is_number()) throw std::runtime_error(summary.string() + ": no number '" + key + "' at '" + at + "'");
-    r.responses.push_back(v.get<double>());
-  }
+  for (const auto& at : plan.envelope_keys) r.responses.push_back(number_in(j, summary, plan.response, at));
   r.response = std::nan("");
 }
 

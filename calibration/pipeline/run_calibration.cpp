@@ -295,13 +295,7 @@ Direct run_direct(const Context& c, const fs::path& out_dir) {
     int e = 0;
     std::vector<double> means;
     auto objective = [&](const Eigen::VectorXd& x) {
-      std::vector<PointJob> js;
-      for (int r = 0; r < Rd; ++r)
-        js.push_back(c.job_for("direct " + tg.layer + " eval " + std::to_string(e + 1) + (Rd > 1 ? "." + std::to_string(r + 1) : ""),
-                               natural_of(plan, x), tg.layer, plan.base_seed + 2000 + 100 * static_cast<long long>(t) + e + 10000LL * r));
-      const std::vector<PointResult> pr = c.evaluate(js);
-      double m = 0;
-      for (const auto& q : pr) m += q.response / Rd;
+      const double m = direct_evaluation(c, t, e, x).front();
       means.push_back(m);
       const double rel = (m - tg.value) / tg.value;
       dcsv << tg.layer << "," << e + 1;
@@ -348,6 +342,20 @@ Direct run_direct(const Context& c, const fs::path& out_dir) {
   return out;
 }
 
+std::vector<double> direct_evaluation(const Context& c, std::size_t t, int e, const Eigen::VectorXd& x) {
+  const CalibrationPlan& plan = c.plan;
+  const auto& tg = plan.targets[t];
+  const int Rd = plan.direct_replicates;
+  std::vector<PointJob> js;
+  for (int r = 0; r < Rd; ++r)
+    js.push_back(c.job_for("direct " + tg.layer + " eval " + std::to_string(e + 1) + (Rd > 1 ? "." + std::to_string(r + 1) : ""),
+                           natural_of(plan, x), tg.layer, plan.base_seed + 2000 + 100 * static_cast<long long>(t) + e + 10000LL * r));
+  std::vector<double> mean(plan.responses(), 0.0);
+  for (const auto& q : c.evaluate(js))
+    for (std::size_t m = 0; m < mean.size(); ++m) mean[m] += response_of(q, m) / Rd;
+  return mean;
+}
+
 DirectSearch direct_search(const Context& c, std::size_t t, const std::function<double(const Eigen::VectorXd&)>& objective) {
   const CalibrationPlan& plan = c.plan;
   const auto& tg = plan.targets[t];
@@ -384,18 +392,11 @@ ordered_json calibration_json(const Context& c, const ordered_json& screen_stage
   j["replicates"] = R;
   j["verify_replicates"] = c.RV;
   j["runs_cached"] = std::count_if(d.res.begin(), d.res.end(), [](const PointResult& r) { return r.cached; });
-  ordered_json fj = ordered_json::array();
-  for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
-  j["factors"] = fj;
+  j["factors"] = factors_json(plan);
   if (!screen_stages["screen"].is_null()) j["screen"] = screen_stages["screen"];
   if (!screen_stages["ascent"].is_null()) j["ascent"] = screen_stages["ascent"];
   j["fit"] = fit_json;
-  if (!plan.layer_parameters.empty()) {
-    ordered_json lf;
-    for (const auto& [ln, kv] : plan.layer_fixed)
-      for (const auto& [key, v] : kv) lf[ln][key] = v;
-    j["layer_parameters"] = {{"file", plan.layer_parameters}, {"values", lf}};
-  }
+  if (!plan.layer_parameters.empty()) j["layer_parameters"] = layer_parameters_json(plan);
   j["solutions"] = s.sol;
   j["worst_verification_error"] = worst;
   j["bar"] = 0.03;

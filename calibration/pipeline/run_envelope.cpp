@@ -14,6 +14,7 @@
 #include "calibration/pipeline/calibrate.hpp"
 #include "calibration/pipeline/stages.hpp"
 #include "calibration/pipeline/support.hpp"
+#include "lab/fit.hpp"
 #include "runs/run_output.hpp"
 
 namespace trench::calibration_pipeline {
@@ -22,24 +23,9 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 using namespace detail;
 
-EnvelopeLine envelope_line(const std::vector<double>& s, const std::vector<double>& t) {
-  if (s.size() != t.size() || s.size() < 2) throw std::invalid_argument("envelope_line: two or more (sigma, tau) points expected");
-  const double n = static_cast<double>(s.size());
-  double ms = 0, mt = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) ms += s[i] / n, mt += t[i] / n;
-  double sxx = 0, sxy = 0, syy = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    sxx += (s[i] - ms) * (s[i] - ms);
-    sxy += (s[i] - ms) * (t[i] - mt);
-    syy += (t[i] - mt) * (t[i] - mt);
-  }
-  if (!(sxx > 0)) throw std::invalid_argument("envelope_line: the normal stresses must differ");
-  const double b = sxy / sxx;
-  EnvelopeLine l;
-  l.cohesion_kPa = mt - b * ms;
-  l.friction_angle_deg = std::atan(b) * 180 / M_PI;
-  l.r2 = syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
-  return l;
+EnvelopeLine envelope_line(const std::vector<double>& sigma_kPa, const std::vector<double>& tau_kPa) {
+  const lab::MohrCoulomb m = lab::fit_mohr_coulomb(sigma_kPa, tau_kPa);   // any unit, the same for both
+  return {m.cohesion, m.friction_angle_deg, m.r2};
 }
 
 namespace {
@@ -285,14 +271,7 @@ ordered_json run_envelope_calibration(const CalibrationPlan& plan, const fs::pat
       int e = 0;
       std::vector<std::vector<double>> means;
       auto objective = [&](const Eigen::VectorXd& x) {
-        std::vector<PointJob> js;
-        for (int r = 0; r < Rd; ++r)
-          js.push_back(c.job_for("direct " + tg.layer + " eval " + std::to_string(e + 1) + (Rd > 1 ? "." + std::to_string(r + 1) : ""),
-                                 natural_of(plan, x), tg.layer, plan.base_seed + 2000 + 100 * static_cast<long long>(t) + e + 10000LL * r));
-        const std::vector<PointResult> pr = c.evaluate(js);
-        std::vector<double> mean(M, 0.0);
-        for (const auto& q : pr)
-          for (std::size_t m = 0; m < M; ++m) mean[m] += response_of(q, m) / Rd;
+        const std::vector<double> mean = direct_evaluation(c, t, e, x);
         double f = 0;
         for (std::size_t m = 0; m < M; ++m) f += std::pow((mean[m] - tg.envelope[m]) / tg.envelope[m], 2) / static_cast<double>(M);
         means.push_back(mean);
@@ -346,17 +325,10 @@ ordered_json run_envelope_calibration(const CalibrationPlan& plan, const fs::pat
   j["replicates"] = c.R;
   j["verify_replicates"] = RV;
   j["runs_cached"] = std::count_if(d.res.begin(), d.res.end(), [](const PointResult& r) { return r.cached; });
-  ordered_json fj = ordered_json::array();
-  for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
-  j["factors"] = fj;
+  j["factors"] = factors_json(plan);
   j["fits"] = fits_json;
   j["design_range"] = range;
-  if (!plan.layer_parameters.empty()) {
-    ordered_json lf;
-    for (const auto& [ln, kv] : plan.layer_fixed)
-      for (const auto& [key, v] : kv) lf[ln][key] = v;
-    j["layer_parameters"] = {{"file", plan.layer_parameters}, {"values", lf}};
-  }
+  if (!plan.layer_parameters.empty()) j["layer_parameters"] = layer_parameters_json(plan);
   j["solutions"] = sol;
   j["worst_verification_error"] = worst;
   j["bar"] = kBar;

@@ -72,6 +72,10 @@ struct Direct {
 };
 Direct run_direct(const Context& c, const std::filesystem::path& out_dir);
 
+// Evaluation e of the direct route for target t at coded x: `direct_replicates` DEM runs (seeds
+// base + 2000 + 100 t + e + 10000 r) and their mean, one per response (plan.responses()).
+std::vector<double> direct_evaluation(const Context& c, std::size_t t, int e, const Eigen::VectorXd& x);
+
 // The direct route for target t, shared by run_direct and the envelope route: BOBYQA on
 // `objective` from the box centre (initial radius 0.5, the plan's budget, stop at tolerance^2),
 // then its best point run `verify_replicates` times with fresh packings (seeds base + 3000 + t +

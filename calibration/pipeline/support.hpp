@@ -29,6 +29,22 @@ inline std::string settings_text(const nlohmann::ordered_json& settings) {
   return st;
 }
 
+// calibration.json's "factors": name, key, low and high of each, in plan order.
+inline nlohmann::ordered_json factors_json(const CalibrationPlan& plan) {
+  nlohmann::ordered_json fj = nlohmann::ordered_json::array();
+  for (const auto& f : plan.factors) fj.push_back({{"name", f.name}, {"key", f.key}, {"low", f.low}, {"high", f.high}});
+  return fj;
+}
+
+// calibration.json's "layer_parameters" (the file and each layer's fixed values); null without one.
+inline nlohmann::ordered_json layer_parameters_json(const CalibrationPlan& plan) {
+  if (plan.layer_parameters.empty()) return nullptr;
+  nlohmann::ordered_json lf;
+  for (const auto& [ln, kv] : plan.layer_fixed)
+    for (const auto& [key, v] : kv) lf[ln][key] = v;
+  return {{"file", plan.layer_parameters}, {"values", lf}};
+}
+
 // Response m of a result: its `responses` when filled (the lab runs fill them), else `response`
 // (m = 0). Throws std::runtime_error naming the run when an envelope result lacks one.
 inline double response_of(const PointResult& r, std::size_t m) {
