@@ -18,7 +18,7 @@
 //   bond_stiffness_spread  bond_strength_spread
 //   steel_restitution  steel_static_friction  steel_rolling_friction  steel_rolling_model
 //   steel_rolling_damping  steel_surface_energy  steel_damping_model      (soil-steel pair)
-//   normal_model ("hertz" | "linear_spring_dashpot")  normal_stiffness  (and steel_ forms)
+//   normal_model ("hertz" or a plug-in normal term, with its own keys)  (and steel_ forms)
 //   (every key, range and default: the terms' declarations, dem/terms/registry.hpp)
 //   [lab.aor]                  # lab::AorSpec
 //   cylinder_diameter  cylinder_height (0 = 1.25 fill)  fill_height  lift_speed  min_diameters

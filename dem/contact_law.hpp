@@ -1,9 +1,10 @@
 #pragma once
 // The contact law of one contact: the terms of its interaction-table entry, run in slot order
 // (normal or cohesion -> damping -> tangential -> rolling). The composition is written here, by
-// hand and at compile time: a term with a model choice is a branch on a flag of the pair's
-// resolved ContactLaw (L.jkr, L.linear, L.rolling), never a lookup or a virtual call. A term
-// other pairs must not pay for is tested once at the top and kept out of line (evaluate_linear).
+// hand and at compile time for the shipped terms: a term with a model choice is a branch on a flag
+// of the pair's resolved ContactLaw (L.jkr, L.rolling), never a lookup or a virtual call. A plug-in
+// normal term (dem/terms/plugin.hpp: a term added as its file and a registry row) is tested once
+// at the top through its resolved law's pointer and run out of line (evaluate_plugin_normal).
 // Used unchanged for particle–particle, particle–wall and particle–triangle contacts; only the
 // geometry differs (DESIGN.md §3).
 // Bonds (Bonding V2) act on bonded pairs in addition and live in dem/bonds.hpp.
@@ -12,7 +13,8 @@
 #include "dem/terms/cohesion_jkr.hpp"
 #include "dem/terms/damping_tsuji.hpp"
 #include "dem/terms/normal_hertz.hpp"
-#include "dem/terms/normal_linear.hpp"
+#include "dem/terms/param_spec.hpp"
+#include "dem/terms/plugin.hpp"
 #include "dem/terms/rolling_cdt.hpp"
 #include "dem/terms/rolling_epsd.hpp"
 #include "dem/terms/tangential_mindlin.hpp"
@@ -43,25 +45,27 @@ inline void clear_history(const ContactHistory& h) {
   if (h.roll) h.roll->setZero();
 }
 
-// A pair with the linear spring-dashpot normal law (dem/terms/normal_linear.hpp): its own damping,
-// not clamped. Kept out of line so that the Hertz / JKR path below is the code it was.
-[[gnu::noinline, gnu::cold]] inline void evaluate_linear(const ContactGeometry& g, const ContactLaw& L,
-                                                         const ContactHistory& h, ContactOutput& out) {
+// A pair with a plug-in normal term: its elastic force and its own damping (not clamped), then the
+// shipped tangential and rolling terms. Kept out of line so that the Hertz / JKR path below is the
+// code it was.
+[[gnu::noinline, gnu::cold]] inline void evaluate_plugin_normal(const ContactGeometry& g, const ContactLaw& L,
+                                                                const ContactHistory& h, ContactOutput& out) {
   if (!(g.delta > 0)) {
     clear_history(h);
     return;
   }
   out.touching = true;
-  const NormalResult nr = terms::NormalLinearSpringDashpot::normal(g, L);
-  tangential_and_rolling(g, L, h, nr, terms::NormalLinearSpringDashpot::damping(g, L), out);
+  const terms::TermHooks& t = *L.normal_plugin->hooks;
+  const NormalResult nr = t.normal(g, L.plugin_law);
+  tangential_and_rolling(g, L, h, nr, t.damping(g, L.plugin_law, nr), out);
 }
 
 }  // namespace detail
 
 inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, const ContactHistory& h,
                              ContactOutput& out) {
-  if (L.linear) [[unlikely]] {
-    detail::evaluate_linear(g, L, h, out);
+  if (L.normal_plugin) [[unlikely]] {
+    detail::evaluate_plugin_normal(g, L, h, out);
     return;
   }
   NormalResult nr;

@@ -1,7 +1,8 @@
 #include "dem/material.hpp"
 
 #include "dem/terms/damping_tsuji.hpp"
-#include "dem/terms/normal_linear.hpp"
+#include "common/text.hpp"
+#include "dem/terms/plugin.hpp"
 #include "dem/terms/registry.hpp"
 
 #include <algorithm>
@@ -31,6 +32,21 @@ void Material::complete() {
   if (shear_modulus <= 0) shear_modulus = youngs_modulus / (2 * (1 + poisson));
   if (!finite_pos(youngs_modulus) || !finite_pos(shear_modulus))
     fail("material '" + name + "': moduli must be finite and > 0");
+}
+
+const double* TermValues::find(std::string_view key) const {
+  for (const auto& [k, v] : items)
+    if (k == key) return &v;
+  return nullptr;
+}
+
+void TermValues::set(std::string_view key, double v) {
+  for (auto& [k, x] : items)
+    if (k == key) {
+      x = v;
+      return;
+    }
+  items.emplace_back(key, v);
 }
 
 const char* to_string(RollingModel m) {
@@ -92,8 +108,13 @@ void MaterialTable::set_interaction(int a, int b, const InteractionParams& p) {
   if (!std::isfinite(p.rolling_friction) || p.rolling_friction < 0) fail(who + "rolling_friction must be >= 0");
   if (!std::isfinite(p.surface_energy) || p.surface_energy < 0) fail(who + "surface_energy must be >= 0 J/m^2");
   if (!std::isfinite(p.rolling_damping) || p.rolling_damping < 0) fail(who + "rolling_damping must be >= 0");
-  if (p.normal_model == NormalModel::LinearSpringDashpot && !finite_pos(p.normal_stiffness))
-    fail(who + "normal_stiffness must be finite and > 0 N/m with normal_model linear_spring_dashpot");
+  if (!terms::valid_normal_model(p.normal_model))
+    fail(who + "normal_model " + std::to_string(p.normal_model) + " names no model of the normal slot");
+  if (const terms::TermDecl* t = terms::normal_plugin(p.normal_model))
+    for (const terms::ParamSpec& s : t->params)
+      if (!s.material() && !s.admits(s.get(p)))
+        fail(who + s.key + " must be " + s.expected_text() + " " + s.unit + " with normal_model " + t->model +
+             " (got " + trench::text::fmt(s.get(p), 6) + ")");
   terms::check_combination(p, "'" + materials_.at(a).name + "'-'" + materials_.at(b).name + "'");
   if (p.bond.enabled) {
     const BondParams& b = p.bond;
@@ -142,10 +163,9 @@ void MaterialTable::resolve(int a, int b) {
     L.jkr_dc3 = 27.0 * pi * pi * L.gamma * L.gamma / (16.0 * L.E_star * L.E_star);
     L.jkr_f = 4.0 * std::sqrt(pi * L.gamma * L.E_star);
   }
-  if (p.normal_model == NormalModel::LinearSpringDashpot) {
-    L.linear = true;
-    L.lsd_k = p.normal_stiffness;
-    L.lsd_zeta = terms::NormalLinearSpringDashpot::damping_ratio(p.restitution);
+  if (const terms::TermDecl* t = terms::normal_plugin(p.normal_model)) {
+    L.normal_plugin = t;
+    t->hooks->resolve(p, "interaction '" + m1.name + "'–'" + m2.name + "': ", L.plugin_law);
   }
   L.bond = p.bond;
   laws_[a * n_ + b] = L;

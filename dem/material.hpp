@@ -6,9 +6,23 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 namespace dem {
+
+namespace terms {
+struct TermDecl;
+}
+
+// The values of the parameters a plug-in term stores itself (dem/terms/plugin.hpp), by key: a
+// key that was never set reads as its declared default.
+struct TermValues {
+  std::vector<std::pair<std::string, double>> items;
+  const double* find(std::string_view key) const;
+  void set(std::string_view key, double v);
+};
 
 struct Material {
   std::string name;
@@ -22,7 +36,6 @@ struct Material {
 
 enum class RollingModel { None, ConstantTorque, ElasticPlastic };
 enum class DampingRule { Exact, Edem };   // see dem/terms/damping_tsuji.hpp
-enum class NormalModel { Hertz, LinearSpringDashpot };   // dem/terms/normal_hertz.hpp, normal_linear.hpp
 const char* to_string(RollingModel m);
 std::optional<RollingModel> rolling_model_from_string(const std::string& s);
 
@@ -52,8 +65,10 @@ struct InteractionParams {
   double rolling_damping = 0.3;      // eta_r of the elastic-plastic model, -
   double surface_energy = 0.0;       // gamma, J/m^2 (paper convention: work of adhesion 2 gamma)
   DampingRule damping_rule = DampingRule::Exact;
-  NormalModel normal_model = NormalModel::Hertz;
-  double normal_stiffness = 0.0;     // k_n of the linear spring-dashpot, N/m
+  // the normal slot's model: 0 = hertz (with cohesion:jkr where surface_energy > 0), k > 0 = the
+  // k-th plug-in normal term of the registry (terms::normal_plugin)
+  int normal_model = 0;
+  TermValues values;                 // the plug-in terms' own parameters (terms::stored_get)
   BondParams bond;
 };
 
@@ -72,10 +87,10 @@ struct ContactLaw {
   double jkr_c = 0;          // c = 2 sqrt(pi gamma / E*), m^0.5
   double jkr_dc3 = 0;        // 27 pi^2 gamma^2 / (16 E*^2): delta_c^3 = jkr_dc3 R* (tested without a cube root)
   double jkr_f = 0;          // 4 sqrt(pi gamma E*): adhesive force coefficient
-  // linear spring-dashpot normal law instead of Hertz + Tsuji (dem/terms/normal_linear.hpp):
-  bool linear = false;
-  double lsd_k = 0;          // k_n, N/m
-  double lsd_zeta = 0;       // damping ratio from the restitution
+  // A plug-in normal term in place of Hertz + Tsuji (dem/terms/plugin.hpp), null for none, and
+  // the constants its resolve hook computed for this pair:
+  const terms::TermDecl* normal_plugin = nullptr;
+  double plugin_law[4] = {0, 0, 0, 0};
   BondParams bond;
 };
 

@@ -1,5 +1,8 @@
 #include "dem/timestep.hpp"
 
+#include "dem/terms/param_spec.hpp"
+#include "dem/terms/plugin.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -63,7 +66,9 @@ TimeStepReport compute_time_step_report(const ParticleStore& p, const MaterialTa
     const double Sn = 2 * L.E_star * a, St = 8 * L.G_star * a;
     rep.limits.push_back({"hertz " + tag, 2 * std::sqrt(mstar / Sn)});
     rep.limits.push_back({"mindlin " + tag, 2 * std::sqrt(mstar / 3.5 / St)});
-    if (L.linear) rep.limits.push_back({"linear " + tag, 2 * std::sqrt(mstar / L.lsd_k)});   // normal_linear.hpp
+    if (L.normal_plugin && L.normal_plugin->hooks->stable_step)   // a plug-in term's own limit (terms/plugin.hpp)
+      rep.limits.push_back({std::string(L.normal_plugin->hooks->limit_name) + " " + tag,
+                            L.normal_plugin->hooks->stable_step(L.plugin_law, mstar)});
     if (L.rolling == RollingModel::ElasticPlastic) {
       const double kr = 2.25 * Sn * L.mu_r * L.mu_r * R * R;
       rep.limits.push_back({"rolling " + tag, 2 * std::sqrt(Iroll / kr)});

@@ -8,7 +8,8 @@
 //                 case's max_impact_velocity (delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5));
 //   Mindlin       k = 8 G* sqrt(R* delta_max), with the tangential reduced mass m* / 3.5
 //                 (translation plus rotation of two solid spheres);
-//   linear        k = k_n of a linear spring-dashpot pair (dem/terms/normal_linear.hpp);
+//   plug-in       a plug-in normal term's own limit (its TermHooks::stable_step, dem/terms/plugin.hpp),
+//                 named "<limit_name> <pair>";
 //   rolling EPSD  k_r = 2.25 S_n mu_r^2 R*^2 against the reduced rolling inertia;
 //   bonds         (Bonding V2) axial S_n A and shear S_t A (each with the Hertz/Mindlin stiffness
 //                 acting beside it) against the reduced mass, twist S_t J and bending S_n J/2

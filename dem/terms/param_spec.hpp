@@ -7,7 +7,8 @@
 // everything that reads, checks, mixes or writes interaction parameters goes through that list
 // (case_io/interaction_reader.cpp, dem::mix_interactions, the soil bin's summary, calibration keys).
 //
-// Nothing here is used by the contact kernel: the kernel reads the resolved ContactLaw only.
+// Nothing here is used by the contact kernel: the kernel reads the resolved ContactLaw only (for a
+// plug-in term, the hooks its resolved law points to).
 #include <cmath>
 #include <limits>
 #include <span>
@@ -92,6 +93,8 @@ struct ParamSpec {
   std::string choice_list() const;
 };
 
+struct TermHooks;   // dem/terms/plugin.hpp
+
 struct TermDecl {
   const char* slot;     // normal, cohesion, damping, tangential, rolling, bond
   const char* model;
@@ -100,6 +103,9 @@ struct TermDecl {
   std::span<const char* const> history;    // history slots by name (ContactHistory, dem/bonds.hpp)
   std::span<const char* const> excludes;   // "slot:model" entries it cannot be combined with
   const char* source;   // paper / manual and equation
+  // a plug-in term's storage, resolution, kernel and time-step limit (dem/terms/plugin.hpp); null
+  // for the shipped terms, which dem/contact_law.hpp composes at compile time
+  const TermHooks* hooks = nullptr;
 };
 
 }  // namespace dem::terms

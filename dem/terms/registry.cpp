@@ -9,7 +9,6 @@
 #include "dem/terms/cohesion_jkr.hpp"
 #include "dem/terms/damping_tsuji.hpp"
 #include "dem/terms/normal_hertz.hpp"
-#include "dem/terms/normal_linear.hpp"
 #include "dem/terms/rolling_cdt.hpp"
 #include "dem/terms/rolling_epsd.hpp"
 #include "dem/terms/tangential_mindlin.hpp"
@@ -24,20 +23,32 @@ constexpr Choice kRollingModels[] = {{"none", static_cast<int>(RollingModel::Non
                                      {"cdt", static_cast<int>(RollingModel::ConstantTorque), false},
                                      {"elastic_plastic", static_cast<int>(RollingModel::ElasticPlastic)},
                                      {"epsd", static_cast<int>(RollingModel::ElasticPlastic), false}};
-constexpr Choice kNormalModels[] = {{"hertz", static_cast<int>(NormalModel::Hertz)},
-                                    {"linear_spring_dashpot", static_cast<int>(NormalModel::LinearSpringDashpot)}};
-constexpr ParamSpec kSelectors[] = {
-    {.key = "normal_model", .unit = "-", .meaning = "the normal slot's model", .type = ParamType::Choice,
-     .def = static_cast<int>(NormalModel::Hertz), .mix = Mix::First,
-     .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.normal_model)); },
-     .set = [](InteractionParams& p, double v) { p.normal_model = static_cast<NormalModel>(static_cast<int>(v)); },
-     .choices = kNormalModels},
-    {.key = "rolling_model", .unit = "-", .meaning = "the rolling slot's model (rolling needs rolling_friction > 0)",
-     .type = ParamType::Choice, .def = static_cast<int>(RollingModel::ConstantTorque), .mix = Mix::First,
-     .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.rolling_model)); },
-     .set = [](InteractionParams& p, double v) { p.rolling_model = static_cast<RollingModel>(static_cast<int>(v)); },
-     .choices = kRollingModels},
-};
+// The normal slot's models: "hertz" (0), then the plug-in normal terms in registry order (1, 2, ...).
+const std::vector<Choice>& normal_choices() {
+  static const std::vector<Choice> list = [] {
+    std::vector<Choice> out{{"hertz", 0}};
+    for (const TermInfo& t : registry())
+      if (t.hooks && std::string_view(t.slot) == "normal") out.push_back({t.model, static_cast<int>(out.size())});
+    return out;
+  }();
+  return list;
+}
+
+const std::vector<ParamSpec>& selectors() {
+  static const std::vector<ParamSpec> list = {
+      {.key = "normal_model", .unit = "-", .meaning = "the normal slot's model", .type = ParamType::Choice,
+       .def = 0, .mix = Mix::First,
+       .get = [](const InteractionParams& p) { return static_cast<double>(p.normal_model); },
+       .set = [](InteractionParams& p, double v) { p.normal_model = static_cast<int>(v); },
+       .choices = normal_choices()},
+      {.key = "rolling_model", .unit = "-", .meaning = "the rolling slot's model (rolling needs rolling_friction > 0)",
+       .type = ParamType::Choice, .def = static_cast<int>(RollingModel::ConstantTorque), .mix = Mix::First,
+       .get = [](const InteractionParams& p) { return static_cast<double>(static_cast<int>(p.rolling_model)); },
+       .set = [](InteractionParams& p, double v) { p.rolling_model = static_cast<RollingModel>(static_cast<int>(v)); },
+       .choices = kRollingModels},
+  };
+  return list;
+}
 
 std::string num(double v) {
   char b[32];
@@ -94,7 +105,7 @@ std::string ParamSpec::choice_list() const {
 // One row per term: adding a term is its file (with its TermDecl), a row here and its test.
 const std::vector<TermInfo>& registry() {
   static const std::vector<TermInfo> table = {
-      kNormalHertz, kNormalLinear, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
+      kNormalHertz, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
   };
   return table;
 }
@@ -111,7 +122,7 @@ const std::vector<InteractionParam>& interaction_params() {
     auto known = [&](const char* key) {
       return std::any_of(out.begin(), out.end(), [&](const InteractionParam& q) { return std::string_view(q.spec->key) == key; });
     };
-    for (const ParamSpec& s : kSelectors) out.push_back({&s, nullptr});
+    for (const ParamSpec& s : selectors()) out.push_back({&s, nullptr});
     for (const TermInfo& t : registry())
       for (const ParamSpec& s : t.params)
         if (!s.material() && !known(s.key)) out.push_back({&s, &t});
@@ -126,11 +137,38 @@ const InteractionParam* find_param(std::string_view key) {
   return nullptr;
 }
 
+const TermInfo* normal_plugin(int normal_model) {
+  const auto& c = normal_choices();
+  if (normal_model <= 0 || normal_model >= static_cast<int>(c.size())) return nullptr;
+  return find_term("normal", c[normal_model].name);
+}
+
+bool valid_normal_model(int normal_model) {
+  return normal_model >= 0 && normal_model < static_cast<int>(normal_choices().size());
+}
+
+void select_model(InteractionParams& p, const std::string& slot, const std::string& model) {
+  const ParamSpec* sel = nullptr;
+  for (const ParamSpec& s : selectors())
+    if (s.key == slot + "_model") sel = &s;
+  double v = 0;
+  if (!sel || !sel->parse_choice(model, v))
+    throw std::invalid_argument("no model '" + model + "' for the " + slot + " slot (expected " +
+                                (sel ? sel->choice_list() : std::string("a slot with a model selector")) + ")");
+  sel->set(p, v);
+}
+
+double declared_default(std::string_view key) {
+  const InteractionParam* q = find_param(key);
+  if (!q) throw std::logic_error("stored_get: no term declares the key '" + std::string(key) + "'");
+  return q->spec->def;
+}
+
 std::vector<std::string> active_terms(const ContactLaw& L) {
   std::vector<std::string> out;
-  if (L.linear) out.push_back("normal:linear_spring_dashpot");
+  if (L.normal_plugin) out.push_back(std::string("normal:") + L.normal_plugin->model);
   if (L.jkr) out.push_back("cohesion:jkr");
-  else if (!L.linear) out.push_back("normal:hertz");
+  else if (!L.normal_plugin) out.push_back("normal:hertz");
   out.push_back("damping:tsuji");
   out.push_back("tangential:mindlin");
   if (L.rolling == RollingModel::ConstantTorque) out.push_back("rolling:constant_torque");
@@ -142,7 +180,7 @@ std::vector<std::string> active_terms(const ContactLaw& L) {
 std::vector<std::string> active_terms(const InteractionParams& p) {
   ContactLaw L;
   L.jkr = p.surface_energy > 0;
-  L.linear = p.normal_model == NormalModel::LinearSpringDashpot;
+  L.normal_plugin = normal_plugin(p.normal_model);
   L.rolling = p.rolling_friction > 0 ? p.rolling_model : RollingModel::None;
   L.bond = p.bond;
   return active_terms(L);

@@ -33,6 +33,14 @@ struct InteractionParam {
 const std::vector<InteractionParam>& interaction_params();
 const InteractionParam* find_param(std::string_view key);
 
+// The plug-in normal term (dem/terms/plugin.hpp) a normal_model value selects; null for hertz (0)
+// or a value no choice has.
+const TermInfo* normal_plugin(int normal_model);
+bool valid_normal_model(int normal_model);
+// Sets the slot's selector ("normal", "rolling") to the named model; throws std::invalid_argument
+// listing the choices for an unknown one.
+void select_model(InteractionParams& p, const std::string& slot, const std::string& model);
+
 // The terms a resolved law switches on, as "slot:model" strings, in slot order.
 std::vector<std::string> active_terms(const ContactLaw& L);
 // The same for unresolved parameters (the rule of MaterialTable's resolution: cohesion where

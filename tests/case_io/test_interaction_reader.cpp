@@ -131,14 +131,3 @@ TEST_CASE("interaction reader: a prefix reads the soil-steel pair's keys, withou
   CHECK_THAT(read("steel_bond_disk_scale = 1\n", p, kSteel), Catch::Contains("unknown key 'steel_bond_disk_scale'"));
 }
 
-TEST_CASE("interaction reader: a layer's overrides select the linear spring-dashpot too", "[case_io][interaction][linear]") {
-  dem::InteractionParams p;
-  REQUIRE(read("normal_model = \"linear_spring_dashpot\"\nnormal_stiffness = 5e3\n", p, kLayer).empty());
-  CHECK(p.normal_model == dem::NormalModel::LinearSpringDashpot);
-  CHECK(p.normal_stiffness == 5e3);
-  dem::InteractionParams q;
-  CHECK_THAT(read("normal_model = \"linear_spring_dashpot\"\n", q, kLayer),
-             Catch::Contains("'normal_stiffness': expected a number > 0 (missing)"));
-  CHECK_THAT(read("steel_normal_model = \"linear_spring_dashpot\"\nsteel_normal_stiffness = 0\n", q, kSteel),
-             Catch::Contains("'steel_normal_stiffness': expected a number > 0 (got 0"));
-}

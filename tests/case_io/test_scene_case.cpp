@@ -199,24 +199,3 @@ TEST_CASE("run folders appear only when complete", "[apps][output]") {
   fs::remove_all(final_dir);
 }
 
-TEST_CASE("a scene selects the linear spring-dashpot normal law per interaction", "[apps][case][linear]") {
-  const std::string lin = replace(kGood, "surface_energy = 0.1\n", "normal_model = \"linear_spring_dashpot\"\nnormal_stiffness = 2e4\n");
-  trench::cases::SceneCase sc;
-  trench::cases::load_scene(write("trench_linear.toml", lin), sc);
-  const dem::ContactLaw& L = sc.sim.materials.law(0, 0);
-  CHECK(L.linear);
-  CHECK(L.lsd_k == 2e4);
-  CHECK_FALSE(L.jkr);
-  CHECK(L.rolling == dem::RollingModel::ElasticPlastic);
-  CHECK_NOTHROW(sc.sim.initialize());
-  // refused: no stiffness, a bad one, an unknown model, and combined with JKR cohesion
-  CHECK_THAT(error_of(replace(lin, "normal_stiffness = 2e4\n", "")),
-             Catch::Contains("trench_case_test.toml:") && Catch::Contains("[interactions.0] key 'normal_stiffness': expected a number (missing)"));
-  CHECK_THAT(error_of(replace(lin, "normal_stiffness = 2e4", "normal_stiffness = -1.0")),
-             Catch::Contains(":21:20:") && Catch::Contains("'normal_stiffness': expected a number > 0 (got -1"));
-  CHECK_THAT(error_of(replace(lin, "\"linear_spring_dashpot\"", "\"linear\"")),
-             Catch::Contains(":20:16:") && Catch::Contains("'normal_model': expected \"hertz\" or \"linear_spring_dashpot\""));
-  CHECK_THAT(error_of(replace(lin, "normal_stiffness = 2e4\n", "normal_stiffness = 2e4\nsurface_energy = 0.1\n")),
-             Catch::Contains("trench_case_test.toml:") &&
-                 Catch::Contains("term normal:linear_spring_dashpot cannot be combined with cohesion:jkr"));
-}

@@ -121,13 +121,20 @@ TEST_CASE("registry: a slot's selector offers every model registered in that slo
       CHECK(sel->spec->parse_choice(t.model, v));
     }
   }
-  // the selector chooses the normal term; its required stiffness follows
+  // hertz is the normal slot's default; each plug-in normal term is a choice of its selector, and
+  // the value it parses to selects it
   InteractionParams p;
   CHECK(is_active(*find_term("normal", "hertz"), p));
-  p.normal_model = NormalModel::LinearSpringDashpot;
-  CHECK(is_active(*find_term("normal", "linear_spring_dashpot"), p));
-  CHECK_FALSE(is_active(*find_term("normal", "hertz"), p));
-  p.surface_energy = 0.1;
-  CHECK_THROWS_WITH(check_combination(p, "'a'-'b'"),
-                    "interaction 'a'-'b': term normal:linear_spring_dashpot cannot be combined with cohesion:jkr");
+  CHECK(normal_plugin(p.normal_model) == nullptr);
+  for (const TermInfo& t : registry()) {
+    if (!t.hooks || std::string(t.slot) != "normal") continue;
+    InteractionParams q;
+    select_model(q, "normal", t.model);
+    INFO(t.model);
+    CHECK(normal_plugin(q.normal_model) == &t);
+    CHECK(is_active(t, q));
+    CHECK_FALSE(is_active(*find_term("normal", "hertz"), q));
+  }
+  CHECK_THROWS_WITH(select_model(p, "normal", "no_such_model"), Catch::Contains("no model 'no_such_model' for the normal slot"));
+  CHECK_FALSE(valid_normal_model(-1));
 }
