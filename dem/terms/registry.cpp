@@ -9,6 +9,7 @@
 #include "dem/terms/cohesion_jkr.hpp"
 #include "dem/terms/damping_tsuji.hpp"
 #include "dem/terms/normal_hertz.hpp"
+#include "dem/terms/normal_linear.hpp"
 #include "dem/terms/rolling_cdt.hpp"
 #include "dem/terms/rolling_epsd.hpp"
 #include "dem/terms/tangential_mindlin.hpp"
@@ -105,7 +106,7 @@ std::string ParamSpec::choice_list() const {
 // One row per term: adding a term is its file (with its TermDecl), a row here and its test.
 const std::vector<TermInfo>& registry() {
   static const std::vector<TermInfo> table = {
-      kNormalHertz, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
+      kNormalHertz, kNormalLinear, kCohesionJkr, kDampingTsuji, kTangentialMindlin, kRollingCdt, kRollingEpsd, kBondV2,
   };
   return table;
 }
