@@ -152,10 +152,9 @@ vtkSmartPointer<vtkPolyData> square_symbol() {
   return pd;
 }
 
-}  // namespace
-
-SnapshotResult render_snapshot(const SnapshotSpec& spec) {
-  const auto t0 = Clock::now();
+// The spec's own checks (image size, path, section, what the colouring needs); throws
+// std::invalid_argument.
+void check_spec(const SnapshotSpec& spec) {
   const ParticleView& pv = spec.particles;
   validate(pv);
   for (const auto& m : spec.meshes) validate(m);
@@ -186,13 +185,34 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
             "viz::render_snapshot: ColourBy::Speed needs a continuous colour map");
       break;
   }
-  require_display();
+}
 
-  // --- select particles -------------------------------------------------------------------
-  const bool section = spec.camera == CameraPreset::CrossSection;
+// The particles drawn (all, or the cross-section's slab), the largest radius among them and the
+// colour scale's range.
+struct Selection {
+  bool section = false;
   std::vector<std::size_t> keep;
-  keep.reserve(pv.position.size());
   double rmax = 0;
+  double lo = 0, hi = 1;
+};
+
+double colour_value(const SnapshotSpec& spec, std::size_t i) {
+  const ParticleView& pv = spec.particles;
+  switch (spec.colour_by) {
+    case ColourBy::Layer: return pv.layer[i];
+    case ColourBy::Scalar: return pv.scalar[i];
+    case ColourBy::Speed: return pv.velocity[i].norm();
+  }
+  return 0;
+}
+
+Selection select_particles(const SnapshotSpec& spec) {
+  const ParticleView& pv = spec.particles;
+  Selection sel;
+  const bool section = sel.section = spec.camera == CameraPreset::CrossSection;
+  std::vector<std::size_t>& keep = sel.keep;
+  keep.reserve(pv.position.size());
+  double& rmax = sel.rmax;
   for (std::size_t i = 0; i < pv.position.size(); ++i) {
     if (section && !(std::abs(pv.position[i].x() - spec.section_x0) < spec.section_half_width))
       continue;
@@ -201,15 +221,8 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
   }
   const std::size_t n = keep.size();
 
-  auto value_of = [&](std::size_t i) -> double {
-    switch (spec.colour_by) {
-      case ColourBy::Layer: return pv.layer[i];
-      case ColourBy::Scalar: return pv.scalar[i];
-      case ColourBy::Speed: return pv.velocity[i].norm();
-    }
-    return 0;
-  };
-  double lo = 0, hi = 1;
+  double& lo = sel.lo;
+  double& hi = sel.hi;
   if (spec.colour_by != ColourBy::Layer) {
     if (spec.scalar_range) {
       std::tie(lo, hi) = *spec.scalar_range;
@@ -217,7 +230,7 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
       lo = std::numeric_limits<double>::infinity();
       hi = -lo;
       for (auto i : keep) {
-        const double s = value_of(i);
+        const double s = colour_value(spec, i);
         if (std::isfinite(s)) lo = std::min(lo, s), hi = std::max(hi, s);
       }
       if (!(lo <= hi)) lo = 0, hi = 1;
@@ -225,7 +238,15 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     if (!(hi > lo)) hi = lo + (lo == 0 ? 1.0 : std::abs(lo) * 1e-6);
   }
 
-  // --- particle poly data -----------------------------------------------------------------
+  return sel;
+}
+
+// The selected particles as VTK points with their radius and colour; grows box around them.
+vtkSmartPointer<vtkPolyData> particle_cloud(const SnapshotSpec& spec, const Selection& sel, Box& box) {
+  const ParticleView& pv = spec.particles;
+  const std::vector<std::size_t>& keep = sel.keep;
+  const std::size_t n = keep.size();
+  const double lo = sel.lo, hi = sel.hi;
   vtkNew<vtkPoints> pts;
   pts->SetDataTypeToFloat();
   pts->SetNumberOfPoints(static_cast<vtkIdType>(n));
@@ -236,7 +257,6 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
   colours->SetName("colours");
   colours->SetNumberOfComponents(3);
   colours->SetNumberOfTuples(static_cast<vtkIdType>(n));
-  Box box;
   const int ncat = static_cast<int>(spec.layer_names.size());
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t i = keep[k];
@@ -249,24 +269,22 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
       const int L = pv.layer[i];
       c = (L >= 0 && L < ncat) ? (L < 3 ? kLayerColours[L] : category_colour(L)) : category_colour(-1);
     } else {
-      c = map_colour(spec.colour_map, (value_of(i) - lo) / (hi - lo));
+      c = map_colour(spec.colour_map, (colour_value(spec, i) - lo) / (hi - lo));
     }
     unsigned char* dst = colours->GetPointer(3 * static_cast<vtkIdType>(k));
     dst[0] = c.r, dst[1] = c.g, dst[2] = c.b;
   }
-  vtkNew<vtkPolyData> cloud;
+  auto cloud = vtkSmartPointer<vtkPolyData>::New();
   cloud->SetPoints(pts);
   cloud->GetPointData()->AddArray(radius);
   cloud->GetPointData()->SetScalars(colours);
 
-  GlyphMode mode = spec.glyphs;
-  if (mode == GlyphMode::Auto) mode = n <= kAutoSphereLimit ? GlyphMode::Spheres : GlyphMode::Splats;
+  return cloud;
+}
 
-  vtkNew<vtkRenderer> ren;
-  ren->SetBackground(spec.background.r / 255.0, spec.background.g / 255.0,
-                     spec.background.b / 255.0);
-
-  vtkNew<vtkActor> particles;
+// The particles' actor: sphere glyphs or splats (mode resolved).
+vtkSmartPointer<vtkActor> particle_actor(const SnapshotSpec& spec, vtkPolyData* cloud, GlyphMode mode) {
+  auto particles = vtkSmartPointer<vtkActor>::New();
   vtkSmartPointer<vtkMapper> pmapper;
   if (mode == GlyphMode::Spheres) {
     auto gm = vtkSmartPointer<vtkGlyph3DMapper>::New();
@@ -293,9 +311,12 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
   particles->GetProperty()->SetAmbient(0.15);
   particles->GetProperty()->SetDiffuse(0.85);
   particles->GetProperty()->SetSpecular(0.0);
-  if (n > 0) ren->AddActor(particles);
 
-  // --- tool meshes ------------------------------------------------------------------------
+  return particles;
+}
+
+// The tool meshes, in their poses; grows box by their vertices (within the section's slab).
+void add_meshes(const SnapshotSpec& spec, bool section, vtkRenderer* ren, Box& box) {
   for (const auto& m : spec.meshes) {
     vtkNew<vtkPoints> mp;
     for (const auto& v : m.vertices) {
@@ -324,7 +345,12 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     ren->AddActor(ma);
   }
 
-  // --- camera -----------------------------------------------------------------------------
+}
+
+// The orthographic camera framing box (or the spec's frame) with room for title and legend.
+void place_camera(const SnapshotSpec& spec, const Selection& sel, Box box, vtkRenderer* ren) {
+  const bool section = sel.section;
+  const double rmax = sel.rmax;
   if (spec.frame) {
     const auto& f = *spec.frame;
     box = Box{};
@@ -381,10 +407,16 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     cam->SetClippingRange(std::max(dist - 1.5 * hd - 1e-3, 1e-6), dist + 1.5 * hd + 1e-3);
   }
 
-  // --- annotations ------------------------------------------------------------------------
+}
+
+// Title and the layer legend or the scalar bar.
+void add_annotations(const SnapshotSpec& spec, const Selection& sel, vtkRenderer* ren) {
+  const ParticleView& pv = spec.particles;
+  const int ncat = static_cast<int>(spec.layer_names.size());
+  const double lo = sel.lo, hi = sel.hi;
   const Rgb ink = detail::text_colour_for(spec.background);
   const int font = std::max(10, spec.height / 36);
-  vtkNew<vtkTextActor> title;
+  auto title = vtkSmartPointer<vtkTextActor>::New();
   if (!spec.title.empty()) {
     title->SetInput(spec.title.c_str());
     title->SetTextScaleModeToNone();
@@ -397,8 +429,8 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     title->SetDisplayPosition(spec.width / 2, spec.height - spec.height / 60);
     ren->AddActor2D(title);
   }
-  vtkNew<vtkLegendBoxActor> legend;
-  vtkNew<vtkScalarBarActor> bar;
+  auto legend = vtkSmartPointer<vtkLegendBoxActor>::New();
+  auto bar = vtkSmartPointer<vtkScalarBarActor>::New();
   vtkSmartPointer<vtkLookupTable> lut;
   if (spec.colour_by == ColourBy::Layer) {
     auto symbol = square_symbol();
@@ -452,7 +484,10 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
     ren->AddActor2D(bar);
   }
 
-  // --- render -----------------------------------------------------------------------------
+}
+
+// Renders offscreen and writes the PNG.
+void render_png(const SnapshotSpec& spec, vtkRenderer* ren) {
   vtkNew<vtkRenderWindow> window;
   window->SetOffScreenRendering(1);
   window->SetMultiSamples(0);
@@ -461,6 +496,31 @@ SnapshotResult render_snapshot(const SnapshotSpec& spec) {
   window->Render();
   detail::write_window_png(window, spec.path);
   window->Finalize();
+
+}
+
+}  // namespace
+
+SnapshotResult render_snapshot(const SnapshotSpec& spec) {
+  const auto t0 = Clock::now();
+  check_spec(spec);
+  require_display();
+  const Selection sel = select_particles(spec);
+  const std::size_t n = sel.keep.size();
+  Box box;
+  vtkSmartPointer<vtkPolyData> cloud = particle_cloud(spec, sel, box);
+  GlyphMode mode = spec.glyphs;
+  if (mode == GlyphMode::Auto) mode = n <= kAutoSphereLimit ? GlyphMode::Spheres : GlyphMode::Splats;
+
+  vtkNew<vtkRenderer> ren;
+  ren->SetBackground(spec.background.r / 255.0, spec.background.g / 255.0,
+                     spec.background.b / 255.0);
+  vtkSmartPointer<vtkActor> particles = particle_actor(spec, cloud, mode);
+  if (n > 0) ren->AddActor(particles);
+  add_meshes(spec, sel.section, ren, box);
+  place_camera(spec, sel, box, ren);
+  add_annotations(spec, sel, ren);
+  render_png(spec, ren);
 
   SnapshotResult r;
   r.particles_drawn = n;
