@@ -16,12 +16,7 @@
 #include "runs/summary.hpp"
 #include "dem/soil_bin.hpp"
 
-#if __has_include("dem/bonds.hpp")
 #include "dem/bonds.hpp"
-#define TRENCH_CMD_SOIL_BIN_BONDS 1
-#else
-#define TRENCH_CMD_SOIL_BIN_BONDS 0
-#endif
 
 namespace trench::apps {
 
@@ -40,18 +35,11 @@ int run_soil_bin(const std::string& case_path, const std::string& out_dir, int t
   if (threads_override > 0) spec.threads = threads_override;
   dem::Simulation sim;
   dem::BondModel* bonds = nullptr;
-#if TRENCH_CMD_SOIL_BIN_BONDS
   std::unique_ptr<dem::BondModel> bond_model;
   if (spec.form_bonds) {
     bond_model = std::make_unique<dem::BondModel>(sim, spec.seed);
     bonds = bond_model.get();
   }
-#else
-  if (spec.form_bonds) {
-    std::fprintf(stderr, "soil-bin: warning: this build has no Bonding V2 model; building an unbonded bed\n");
-    spec.form_bonds = false;
-  }
-#endif
   std::fprintf(stderr, "soil-bin: %g x %g x %g m, %zu layers, diameter %.3g mm%s, seed %llu, %d thread(s)\n", spec.length,
                spec.width, spec.depth, spec.layers.size(), 1e3 * spec.mean_diameter(),
                spec.coarse_grain_diameter > 0 ? " (coarse grained)" : "", static_cast<unsigned long long>(spec.seed),

@@ -4,12 +4,7 @@ add_library(trench_coupling STATIC
   speed_profile.cpp
   rigid_world.cpp
   coupler.cpp
-  trench_run.cpp)
+  trench_run.cpp
+  measurements.cpp)
 target_include_directories(trench_coupling PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_coupling PUBLIC trench_tool trench_dem trench_bullet)
-# Parts written alongside (the trench run loop's measurements), picked up once they exist.
-foreach(src measurements.cpp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    target_sources(trench_coupling PRIVATE ${src})
-  endif()
-endforeach()
