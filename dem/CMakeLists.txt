@@ -10,6 +10,8 @@ add_library(trench_dem STATIC
   terms/damping_tsuji.cpp
   bonds.cpp
   soil_bin.cpp
+  soil_bin_spec.cpp
+  soil_bin_measure.cpp
   soil_bin_file.cpp
   terms/registry.cpp)
 target_include_directories(trench_dem PUBLIC ${PROJECT_SOURCE_DIR})

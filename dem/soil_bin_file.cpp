@@ -14,11 +14,11 @@
 
 namespace dem {
 
+namespace text = trench::text;
+
 namespace {
 
 constexpr char kExtraMagic[8] = {'S', 'O', 'I', 'L', 'B', 'I', 'N', '1'};
-
-std::string fmt(double v) { return trench::text::fmt(v, 17); }
 
 // The keys the summary has always written, in their order (a saved bin's summary is compared line
 // by line: keeping them keeps older states valid). Then the keys of a term with a switch (the
@@ -45,57 +45,57 @@ void summary_interaction(std::ostringstream& os, const std::string& key, const I
 
 std::string soil_bin_spec_summary(const SoilBinSpec& spec) {
   std::ostringstream os;
-  os << "length = " << fmt(spec.length) << "\n";
-  os << "width = " << fmt(spec.width) << "\n";
-  os << "depth = " << fmt(spec.depth) << "\n";
+  os << "length = " << text::fmt(spec.length, 17) << "\n";
+  os << "width = " << text::fmt(spec.width, 17) << "\n";
+  os << "depth = " << text::fmt(spec.depth, 17) << "\n";
   os << "steel.name = " << spec.steel.name << "\n";
-  os << "steel.density = " << fmt(spec.steel.density) << "\n";
-  os << "steel.shear_modulus = " << fmt(spec.steel.shear_modulus) << "\n";
-  os << "steel.youngs_modulus = " << fmt(spec.steel.youngs_modulus) << "\n";
-  os << "steel.poisson = " << fmt(spec.steel.poisson) << "\n";
+  os << "steel.density = " << text::fmt(spec.steel.density, 17) << "\n";
+  os << "steel.shear_modulus = " << text::fmt(spec.steel.shear_modulus, 17) << "\n";
+  os << "steel.youngs_modulus = " << text::fmt(spec.steel.youngs_modulus, 17) << "\n";
+  os << "steel.poisson = " << text::fmt(spec.steel.poisson, 17) << "\n";
   if (spec.periodic_sides) os << "sides = periodic\n";   // written only when set: older states stay valid
   os << "layers = " << spec.layers.size() << "\n";
   for (std::size_t k = 0; k < spec.layers.size(); ++k) {
     const SoilLayerSpec& L = spec.layers[k];
     const std::string key = "layers." + std::to_string(k);
     os << key << ".name = " << L.name << "\n";
-    os << key << ".top = " << fmt(L.top) << "\n";
-    os << key << ".bottom = " << fmt(L.bottom) << "\n";
+    os << key << ".top = " << text::fmt(L.top, 17) << "\n";
+    os << key << ".bottom = " << text::fmt(L.bottom, 17) << "\n";
     os << key << ".material = " << L.soil.name << "\n";
-    os << key << ".density = " << fmt(L.soil.density) << "\n";
-    os << key << ".shear_modulus = " << fmt(L.soil.shear_modulus) << "\n";
-    os << key << ".youngs_modulus = " << fmt(L.soil.youngs_modulus) << "\n";
-    os << key << ".poisson = " << fmt(L.soil.poisson) << "\n";
-    os << "gen." << key << ".moisture = " << fmt(L.moisture) << "\n";
+    os << key << ".density = " << text::fmt(L.soil.density, 17) << "\n";
+    os << key << ".shear_modulus = " << text::fmt(L.soil.shear_modulus, 17) << "\n";
+    os << key << ".youngs_modulus = " << text::fmt(L.soil.youngs_modulus, 17) << "\n";
+    os << key << ".poisson = " << text::fmt(L.soil.poisson, 17) << "\n";
+    os << "gen." << key << ".moisture = " << text::fmt(L.moisture, 17) << "\n";
     summary_interaction(os, key + ".soil_soil", L.soil_soil);
     summary_interaction(os, key + ".soil_steel", L.soil_steel);
   }
   for (const auto& c : spec.cross) summary_interaction(os, "cross." + c.a + "-" + c.b, c.params);
-  os << "gravity = " << fmt(spec.gravity.x()) << " " << fmt(spec.gravity.y()) << " " << fmt(spec.gravity.z()) << "\n";
-  os << "dt = " << fmt(spec.dt) << "\n";
-  os << "rayleigh_fraction = " << fmt(spec.rayleigh_fraction) << "\n";
-  os << "skin = " << fmt(spec.skin) << "\n";
-  os << "max_impact_velocity = " << fmt(spec.max_impact_velocity) << "\n";
-  os << "gen.particle_diameter_mean = " << fmt(spec.diameter_mean) << "\n";
-  os << "gen.particle_diameter_std = " << fmt(spec.diameter_std) << "\n";
-  os << "gen.truncation = " << fmt(spec.truncation) << "\n";
-  os << "gen.coarse_grain_diameter = " << fmt(spec.coarse_grain_diameter) << "\n";
+  os << "gravity = " << text::fmt(spec.gravity.x(), 17) << " " << text::fmt(spec.gravity.y(), 17) << " " << text::fmt(spec.gravity.z(), 17) << "\n";
+  os << "dt = " << text::fmt(spec.dt, 17) << "\n";
+  os << "rayleigh_fraction = " << text::fmt(spec.rayleigh_fraction, 17) << "\n";
+  os << "skin = " << text::fmt(spec.skin, 17) << "\n";
+  os << "max_impact_velocity = " << text::fmt(spec.max_impact_velocity, 17) << "\n";
+  os << "gen.particle_diameter_mean = " << text::fmt(spec.diameter_mean, 17) << "\n";
+  os << "gen.particle_diameter_std = " << text::fmt(spec.diameter_std, 17) << "\n";
+  os << "gen.truncation = " << text::fmt(spec.truncation, 17) << "\n";
+  os << "gen.coarse_grain_diameter = " << text::fmt(spec.coarse_grain_diameter, 17) << "\n";
   os << "gen.seed = " << spec.seed << "\n";
   os << "gen.threads = " << spec.threads << "\n";
-  os << "gen.lattice_gap = " << fmt(spec.lattice_gap) << "\n";
-  os << "gen.packing_estimate = " << fmt(spec.packing_estimate) << "\n";
-  os << "gen.overfill_height = " << fmt(spec.overfill_height) << "\n";
-  os << "gen.settle_ke_per_particle = " << fmt(spec.settle_ke_per_particle) << "\n";
-  os << "gen.settle_speed = " << fmt(spec.settle_speed) << "\n";
+  os << "gen.lattice_gap = " << text::fmt(spec.lattice_gap, 17) << "\n";
+  os << "gen.packing_estimate = " << text::fmt(spec.packing_estimate, 17) << "\n";
+  os << "gen.overfill_height = " << text::fmt(spec.overfill_height, 17) << "\n";
+  os << "gen.settle_ke_per_particle = " << text::fmt(spec.settle_ke_per_particle, 17) << "\n";
+  os << "gen.settle_speed = " << text::fmt(spec.settle_speed, 17) << "\n";
   os << "gen.settle_max_steps = " << spec.settle_max_steps << "\n";
   os << "gen.check_every = " << spec.check_every << "\n";
-  os << "gen.resettle_time = " << fmt(spec.resettle_time) << "\n";
-  os << "gen.relax_time = " << fmt(spec.relax_time) << "\n";
+  os << "gen.resettle_time = " << text::fmt(spec.resettle_time, 17) << "\n";
+  os << "gen.relax_time = " << text::fmt(spec.relax_time, 17) << "\n";
   os << "gen.form_bonds = " << (spec.form_bonds ? "true" : "false") << "\n";
-  os << "gen.settle_surface_energy_factor = " << fmt(spec.settle_surface_energy_factor) << "\n";
-  os << "gen.settle_friction_factor = " << fmt(spec.settle_friction_factor) << "\n";
-  os << "gen.settle_rolling_friction_factor = " << fmt(spec.settle_rolling_friction_factor) << "\n";
-  os << "gen.settle_gravity_factor = " << fmt(spec.settle_gravity_factor) << "\n";
+  os << "gen.settle_surface_energy_factor = " << text::fmt(spec.settle_surface_energy_factor, 17) << "\n";
+  os << "gen.settle_friction_factor = " << text::fmt(spec.settle_friction_factor, 17) << "\n";
+  os << "gen.settle_rolling_friction_factor = " << text::fmt(spec.settle_rolling_friction_factor, 17) << "\n";
+  os << "gen.settle_gravity_factor = " << text::fmt(spec.settle_gravity_factor, 17) << "\n";
   return os.str();
 }
 
