@@ -12,7 +12,10 @@ file(GLOB DIAGNOSIS_EFFECTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/effect
 add_library(trench_diagnosis STATIC
   recording.cpp
   recording_write.cpp
+  recording_checks.cpp
   residuals.cpp
+  residual_noise.cpp
+  residual_locate.cpp
   effects.cpp
   effects_support.cpp
   effects_registry.cpp

@@ -262,3 +262,58 @@ EnsembleNoise ensemble_noise(const Recording& rec, const std::vector<SimResult>&
 }
 
 }  // namespace diagnosis::detail
+
+namespace diagnosis {
+
+// The base model of an ensemble (diagnose.hpp; moved from diagnose.cpp, issue #22).
+SimResult mean_result(const std::vector<SimResult>& runs) {
+  if (runs.empty()) throw std::invalid_argument("mean_result: no runs");
+  const SimResult& f = runs.front();
+  if (f.force.x.size() < 2) throw std::invalid_argument("mean_result: the first run's trace has fewer than 2 samples");
+  SimResult out;
+  out.force.x = f.force.x;
+  out.force.fx.assign(f.force.x.size(), 0.0);
+  out.force.fz.assign(f.force.x.size(), 0.0);
+  const double K = static_cast<double>(runs.size());
+  for (const SimResult& r : runs) {
+    const bool same = r.force.x == f.force.x;
+    if (r.force.fx.size() != r.force.x.size() || r.force.fz.size() != r.force.x.size() || r.force.x.size() < 2)
+      throw std::invalid_argument("mean_result: a run's trace is malformed");
+    if (same) {
+      for (std::size_t i = 0; i < f.force.x.size(); ++i) {
+        out.force.fx[i] += r.force.fx[i] / K;
+        out.force.fz[i] += r.force.fz[i] / K;
+      }
+      continue;
+    }
+    const LinearInterp ix(r.force.x, r.force.fx, LinearInterp::Ends::clamp), iz(r.force.x, r.force.fz, LinearInterp::Ends::clamp);
+    for (std::size_t i = 0; i < f.force.x.size(); ++i) {
+      out.force.fx[i] += ix(f.force.x[i]) / K;
+      out.force.fz[i] += iz(f.force.x[i]) / K;
+    }
+  }
+  for (std::size_t st = 0; st < f.profiles.size(); ++st) {
+    StationProfile p;
+    p.station_x = f.profiles[st].station_x;
+    p.y = f.profiles[st].y;
+    p.z.assign(p.y.size(), detail::kNaN);
+    for (std::size_t k = 0; k < p.y.size(); ++k) {
+      double sum = 0;
+      int n = 0;
+      for (const SimResult& r : runs) {
+        if (r.profiles.size() != f.profiles.size() || std::abs(r.profiles[st].station_x - p.station_x) > limits::kStationTolerance ||
+            r.profiles[st].y.size() != p.y.size())
+          throw std::invalid_argument("mean_result: the runs' profiles differ in stations or points");
+        const double z = r.profiles[st].z[k];
+        if (std::isfinite(z)) { sum += z; ++n; }
+      }
+      if (n > 0) p.z[k] = sum / n;
+    }
+    out.profiles.push_back(std::move(p));
+  }
+  for (const SimResult& r : runs)
+    for (const auto& [k, v] : r.layer_draft) out.layer_draft[k] += v / K;
+  return out;
+}
+
+}  // namespace diagnosis

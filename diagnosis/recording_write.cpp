@@ -11,21 +11,16 @@
 #include <sstream>
 #include <system_error>
 
+#include "diagnosis/recording_detail.hpp"
+
 namespace diagnosis {
+
+using recording_detail::fail;
+using recording_detail::num;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-[[noreturn]] void fail(const std::string& what) { throw RecordingError(what); }
-
-// Shortest text that reads back to the same double (std::to_chars, C++17 round-trip guarantee).
-std::string num(double v) {
-  char buf[64];
-  auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  if (ec != std::errc()) return "?";
-  return std::string(buf, p);
-}
 
 std::string toml_num(double v) {
   std::string s = num(v);
