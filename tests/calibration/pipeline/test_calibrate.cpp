@@ -1,6 +1,9 @@
 // The calibration pipeline (calibration/pipeline/calibrate.hpp) with a closed-form response in place of the DEM:
 // a quadratic in the [lab.soil] settings written into each point's case file, so the design, the
-// case texts, the fit, the inverse solve and the verification are all checked end to end.
+// case texts, the fit, the inverse solve and the verification are all checked end to end
+// (run_calibration.cpp: replicates, verification, refinement, layer parameters, confirmation).
+// The direct route, screen and ascent: test_calibrate_stages.cpp; plan errors:
+// test_calibrate_plan.cpp; the report: test_calibration_report.cpp; the cache: test_lab_runs.cpp.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -8,17 +11,14 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
-#define TOML_EXCEPTIONS 1
-#include <toml++/toml.h>
-
+#include "calibration/designs.hpp"
 #include "calibration/pipeline/calibrate.hpp"
 #include "calibration/pipeline/lab_runs.hpp"
 #include "case_io/case_reader.hpp"
-#include "validation/validate.hpp"
+#include "tests/calibration/pipeline/calibrate_fixtures.hpp"
 #include "tests/calibration/pipeline/calibration_test_plans.hpp"
-#include "calibration/designs.hpp"
+#include "validation/validate.hpp"
 
 namespace fs = std::filesystem;
 using trench::calibration_pipeline::CalibrationPlan;
@@ -26,44 +26,7 @@ using trench::calibration_pipeline::PointJob;
 using trench::calibration_pipeline::PointResult;
 using calibration_test_plans::kFactors;
 using calibration_test_plans::kScreen;
-
-namespace {
-
-struct Dir {
-  fs::path p;
-  Dir() {
-    p = fs::temp_directory_path() / ("trench_calibrate_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    fs::copy_file(fs::path(TRENCH_SOURCE_DIR) / "cases/lab/aor_tiny.toml", p / "base.toml");
-  }
-  ~Dir() { fs::remove_all(p); }
-  fs::path plan(const std::string& factors, const std::string& extra = "", double deep_target = 36.0) const {
-    std::ofstream(p / "plan.toml") << "[calibration]\ntest = \"aor\"\nbase_case = \"base.toml\"\ndesign = \"ccd\"\n"
-                                      "centre_points = 2\n" << extra << factors
-                                   << "[[calibration.targets]]\nlayer = \"surface\"\nvalue = 30.0\n"
-                                      "[[calibration.targets]]\nlayer = \"deep\"\nvalue = " << deep_target << "\n";
-    return p / "plan.toml";
-  }
-};
-
-
-
-// The closed-form "DEM": a quadratic in the natural settings.
-double response(double rf, double mu, double g) { return 20 + 30 * rf + 8 * mu + 0.4 * g + 40 * rf * rf - 0.01 * g * g + 2 * rf * g; }
-
-PointResult evaluate_one(const PointJob& j, std::vector<std::string>* layers) {
-  toml::table t = toml::parse(j.case_text);
-  const toml::table& soil = *t["lab"]["soil"].as_table();
-  if (layers) layers->push_back(t["lab"]["layer"].value_or(std::string()));
-  PointResult r;
-  r.response = response(soil["rolling_friction"].value_or(-1.0), soil["steel_static_friction"].value_or(-1.0),
-                        soil["surface_energy"].value_or(-1.0));
-  r.run_dir = "runs/" + j.hash;
-  return r;
-}
-
-}  // namespace
+using namespace calibrate_fixtures;
 
 TEST_CASE("calibrate_pipeline_recovers_the_targets_of_a_closed_form_response", "[calibration][apps]") {
   Dir d;
@@ -406,284 +369,4 @@ TEST_CASE("calibrate_refinement_fits_a_line_when_the_dem_responds_more_strongly_
     CHECK_THAT(s["refinement"][1]["rule"].get<std::string>(), Catch::Contains("line through 2 steps"));
     CHECK(std::abs(s["verification_error"].get<double>()) < 1e-6);
   }
-}
-
-TEST_CASE("calibrate_same_point_same_hash_different_point_different_hash", "[calibration][apps]") {
-  Dir d;
-  const CalibrationPlan plan = trench::calibration_pipeline::load_calibration_plan(d.plan(kFactors).string());
-  const std::string a = trench::calibration_pipeline::point_case_text(plan, {0.2, 0.4, 10});
-  CHECK(a == trench::calibration_pipeline::point_case_text(plan, {0.2, 0.4, 10}));
-  CHECK(a != trench::calibration_pipeline::point_case_text(plan, {0.2, 0.4, 10.5}));
-  CHECK(a != trench::calibration_pipeline::point_case_text(plan, {0.2, 0.4, 10}, "deep"));
-  CHECK(a != trench::calibration_pipeline::point_case_text(plan, {0.2, 0.4, 10}, "", 7));
-  const toml::table t = toml::parse(trench::calibration_pipeline::point_case_text(plan, {0.2, 0.4, 10}, "", 7));
-  CHECK(t["lab"]["seed"].value_or(0) == 7);
-}
-
-TEST_CASE("calibrate_plan_errors_name_the_key", "[calibration][apps]") {
-  Dir d;
-  auto err = [&](const std::string& factors, const std::string& extra = "") {
-    try {
-      trench::calibration_pipeline::load_calibration_plan(d.plan(factors, extra).string());
-    } catch (const trench::cases::CaseError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  // a CCD axial point at a negative surface energy
-  std::string f = kFactors;
-  f.replace(f.find("low = 5"), 7, "low = 1");
-  CHECK_THAT(err(f), Catch::Contains("X7") && Catch::Contains("surface_energy") && Catch::Contains("axial"));
-  f = kFactors;
-  f.replace(f.find("\"surface_energy\""), 16, "\"surface_energi\"");
-  CHECK_THAT(err(f), Catch::Contains("key") && Catch::Contains("plan.toml"));
-  f = kFactors;
-  f.replace(f.find("high = 15"), 9, "high = 4");
-  CHECK_THAT(err(f), Catch::Contains("low < high"));
-  CHECK_THAT(err(kFactors, "workers = 0\n"), Catch::Contains("workers"));
-  CHECK_THAT(err(kFactors, "verify_replicates = 0\n"), Catch::Contains("verify_replicates") && Catch::Contains("[1, 50]"));
-  CHECK_THAT(err(kFactors, "refine_steps = 4\n"), Catch::Contains("refine_steps") && Catch::Contains("[0, 3]"));
-  CHECK_THAT(err(kFactors, "confirm_replicates = -1\n"), Catch::Contains("confirm_replicates") && Catch::Contains("[0, 50]"));
-  CHECK_THAT(err(kFactors, "colour = 1\n"), Catch::Contains("colour"));
-}
-
-TEST_CASE("calibrate_direct_route_reaches_the_targets_and_is_compared_with_the_response_surface", "[calibration][apps]") {
-  Dir d;
-  const CalibrationPlan plan = trench::calibration_pipeline::load_calibration_plan(
-      d.plan(kFactors, "[calibration.direct]\nmax_evaluations = 16\nreplicates = 1\ntolerance = 0.01\n").string());
-  REQUIRE(plan.direct);
-  std::vector<long long> seeds;
-  std::vector<std::size_t> batch_sizes;
-  const auto j = trench::calibration_pipeline::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
-    std::vector<PointResult> out;
-    batch_sizes.push_back(jobs.size());
-    for (const auto& job : jobs) {
-      seeds.push_back(toml::parse(job.case_text)["lab"]["seed"].value_or(-1LL));
-      out.push_back(evaluate_one(job, nullptr));
-    }
-    return out;
-  });
-  REQUIRE(j.contains("direct"));
-  const auto& dj = j["direct"];
-  REQUIRE(dj["solutions"].size() == 2);
-  long long runs = 0;
-  for (const auto& s : dj["solutions"]) {
-    CHECK(s["stop"].get<std::string>() == "stop value reached");
-    CHECK(s["evaluations"].get<long long>() <= 16);
-    CHECK(std::abs(s["verification_error"].get<double>()) <= 0.01);
-    const auto& st = s["settings"];
-    CHECK(response(st["rolling_friction"], st["steel_static_friction"], st["surface_energy"]) ==
-          Approx(s["verified"].get<double>()).epsilon(1e-12));   // verified at the settings it reports
-    runs += s["dem_runs"].get<long long>();
-  }
-  CHECK(dj["dem_runs"].get<long long>() == runs);
-  // design (16) + verification (2) batches, then per target one batch per evaluation and one verification
-  CHECK(batch_sizes.size() == 2 + static_cast<std::size_t>(runs));
-  CHECK(seeds[18] == plan.base_seed + 2000);   // first evaluation of the first target: the box centre
-  const long long e1 = dj["solutions"][0]["evaluations"].get<long long>();
-  CHECK(seeds[18 + static_cast<std::size_t>(e1)] == plan.base_seed + 3000);       // its verification
-  CHECK(seeds[18 + static_cast<std::size_t>(e1) + 1] == plan.base_seed + 2100);   // second target, first evaluation
-  REQUIRE(j["routes"].size() == 2);
-  CHECK(j["routes"][0]["dem_runs"].get<long long>() == 18);
-  CHECK(j["routes"][1]["dem_runs"].get<long long>() == runs);
-  CHECK(fs::exists(d.p / "out" / "direct.csv"));
-  std::ifstream f(d.p / "out" / "REPORT.md");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  CHECK_THAT(ss.str(), Catch::Contains("The two routes"));
-  // a budget below BOBYQA's start set is refused, naming the key
-  CHECK_THROWS_WITH(trench::calibration_pipeline::load_calibration_plan(d.plan(kFactors, "[calibration.direct]\nmax_evaluations = 5\n").string()),
-                    Catch::Contains("max_evaluations"));
-}
-
-TEST_CASE("calibrate_report_lists_the_pictures_or_says_why_they_were_not_drawn", "[calibration][apps]") {
-  Dir d;
-  const CalibrationPlan plan = trench::calibration_pipeline::load_calibration_plan(d.plan(kFactors).string());
-  auto eval = [&](const std::vector<PointJob>& jobs) {
-    std::vector<PointResult> out;
-    for (const auto& job : jobs) out.push_back(evaluate_one(job, nullptr));
-    return out;
-  };
-  int calls = 0;
-  const auto j = trench::calibration_pipeline::run_calibration(plan, d.p / "out", eval,
-                                               [&](const fs::path& dir, const nlohmann::ordered_json& cj, const calibration::FitResult& fit) {
-                                                 ++calls;
-                                                 CHECK(dir == d.p / "out");
-                                                 CHECK(cj["solutions"].size() == 2);
-                                                 CHECK(fit.n == static_cast<int>(cj["runs"].get<long long>()));
-                                                 return trench::calibration_pipeline::CalibrationPictures{{"effects.png", "contours_surface.png"}, ""};
-                                               });
-  CHECK(calls == 1);
-  CHECK(j["pictures"].size() == 2);
-  std::ifstream f(d.p / "out" / "REPORT.md");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  CHECK_THAT(ss.str(), Catch::Contains("![effects.png](effects.png)") && Catch::Contains("![contours_surface.png](contours_surface.png)"));
-  const auto k = trench::calibration_pipeline::run_calibration(plan, d.p / "out2", eval, [](const fs::path&, const nlohmann::ordered_json&, const calibration::FitResult&) {
-    return trench::calibration_pipeline::CalibrationPictures{{}, "no X display (test)"};
-  });
-  CHECK(k["pictures_skipped"].get<std::string>() == "no X display (test)");
-  std::ifstream f2(d.p / "out2" / "REPORT.md");
-  std::stringstream s2;
-  s2 << f2.rdbuf();
-  CHECK_THAT(s2.str(), Catch::Contains("Not drawn: no X display (test)"));
-}
-
-
-TEST_CASE("calibrate_screen_finds_the_factors_that_matter_and_the_ascent_climbs_toward_the_targets", "[calibration][apps]") {
-  // In the screen and on the path the "DEM" is first-order and does not read the restitution:
-  // 20 + 30 rf + 8 mu + 0.4 g, plus in the screen a scatter along the last dummy column (so the
-  // dummies give an error, orthogonal to every candidate).
-  // The screen must find X3, X5, X7 and not X1; the targets' mean (35) lies above the screen's
-  // (33.2), so the path climbs, X3 leading (the largest coefficient), +2.27 a step: the deep
-  // target (40) is best met 3 steps up, the surface one (30) at the centre.
-  Dir d;
-  const CalibrationPlan plan = trench::calibration_pipeline::load_calibration_plan(d.plan(std::string(kFactors) + kScreen, "", 40.0).string());
-  REQUIRE(plan.screen);
-  REQUIRE(plan.ascent);
-  const Eigen::MatrixXd pb = calibration::plackett_burman(12);
-  int n = 0;
-  std::vector<std::string> labels;
-  const auto j = trench::calibration_pipeline::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
-    std::vector<PointResult> out;
-    for (const auto& job : jobs) {
-      labels.push_back(job.label);
-      PointResult r = evaluate_one(job, nullptr);
-      if (job.label.rfind("screen", 0) == 0 || job.label.rfind("ascent", 0) == 0) {
-        const toml::table t = toml::parse(job.case_text);
-        const toml::table& soil = *t["lab"]["soil"].as_table();
-        r.response = 20 + 30 * soil["rolling_friction"].value_or(0.0) + 8 * soil["steel_static_friction"].value_or(0.0) +
-                     0.4 * soil["surface_energy"].value_or(0.0);
-        if (job.label.rfind("screen", 0) == 0) r.response += 0.05 * pb(std::stoi(job.label.substr(7)) - 1, 10);   // along the last dummy
-        ++n;
-      }
-      out.push_back(r);
-    }
-    return out;
-  });
-  CHECK(labels.front() == "screen 1");
-  REQUIRE(j.contains("screen"));
-  const auto& sc = j["screen"];
-  CHECK(sc["dem_runs"].get<int>() == 12);
-  CHECK(sc["df"].get<int>() == 7);   // 11 columns - 4 candidates
-  CHECK(sc["significant"].get<std::vector<std::string>>() == std::vector<std::string>{"X3", "X5", "X7"});
-  CHECK(sc["factors"][2]["effect"].get<double>() == Approx(1.6).margin(0.1));   // 8 x (0.5 - 0.3)
-  CHECK(sc["response_surface_not_significant"].empty());
-  CHECK(sc["significant_not_in_response_surface"].empty());
-  const auto& as = j["ascent"];
-  CHECK(as["direction"].get<std::string>() == "ascent");
-  CHECK(as["lead"].get<std::string>() == "X3");
-  REQUIRE(as["steps"].size() == 5);
-  CHECK(as["steps"][1]["mean"].get<double>() - as["steps"][0]["mean"].get<double>() == Approx(2.27).margin(0.1));
-  CHECK(as["best_step_per_target"]["deep"].get<int>() == 3);
-  CHECK(as["best_step_per_target"]["surface"].get<int>() == 0);
-  // the restitution stays at the screen's centre on the path (not significant)
-  for (const auto& st : as["steps"]) CHECK(st["settings"]["restitution"].get<double>() == Approx(0.5));
-  CHECK(fs::exists(d.p / "out" / "screen.csv"));
-  CHECK(fs::exists(d.p / "out" / "ascent.csv"));
-  std::ifstream f(d.p / "out" / "REPORT.md");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  CHECK_THAT(ss.str(), Catch::Contains("## Screen: Plackett–Burman (12 runs × 1)") && Catch::Contains("Path of steepest ascent") &&
-                           Catch::Contains("are the screen's significant ones"));
-}
-
-TEST_CASE("calibrate_ascent_climbs_on_the_factors_the_plan_names", "[calibration][apps]") {
-  // factors = ["X3", "X7"]: X5 (significant) stays at the screen's centre on the path
-  Dir d;
-  std::string screen = kScreen;
-  screen.replace(screen.find("lead_step = 0.5\n"), 16, "lead_step = 0.5\nfactors = [\"X3\", \"X7\"]\n");
-  const CalibrationPlan plan = trench::calibration_pipeline::load_calibration_plan(d.plan(std::string(kFactors) + screen, "", 40.0).string());
-  REQUIRE(plan.ascent_factors == std::vector<std::string>{"X3", "X7"});
-  const auto j = trench::calibration_pipeline::run_calibration(plan, d.p / "out", [&](const std::vector<PointJob>& jobs) {
-    std::vector<PointResult> out;
-    for (const auto& job : jobs) {
-      PointResult r = evaluate_one(job, nullptr);
-      const toml::table t = toml::parse(job.case_text);
-      const toml::table& soil = *t["lab"]["soil"].as_table();
-      if (job.label.rfind("screen", 0) == 0 || job.label.rfind("ascent", 0) == 0)
-        r.response = 20 + 30 * soil["rolling_friction"].value_or(0.0) + 8 * soil["steel_static_friction"].value_or(0.0) +
-                     0.4 * soil["surface_energy"].value_or(0.0) + (job.label.rfind("screen", 0) == 0 ? 0.01 * (job.hash[0] % 7) : 0.0);
-      out.push_back(r);
-    }
-    return out;
-  });
-  const auto& as = j["ascent"];
-  CHECK(as["factors"].get<std::vector<std::string>>() == std::vector<std::string>{"X3", "X7"});
-  CHECK(as["factors_from"].get<std::string>() == "the plan");
-  for (const auto& st : as["steps"]) CHECK(st["settings"]["steel_static_friction"].get<double>() == Approx(0.4));
-  CHECK(as["steps"][2]["settings"]["surface_energy"].get<double>() > as["steps"][0]["settings"]["surface_energy"].get<double>());
-}
-
-TEST_CASE("calibrate_screen_plan_errors_name_the_key", "[calibration][apps]") {
-  Dir d;
-  auto err = [&](const std::string& extra) {
-    try {
-      trench::calibration_pipeline::load_calibration_plan(d.plan(std::string(kFactors) + extra).string());
-    } catch (const trench::cases::CaseError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  CHECK_THAT(err("[calibration.ascent]\nsteps = 4\n"), Catch::Contains("calibration.ascent") && Catch::Contains("[calibration.screen] first"));
-  CHECK_THAT(err("[calibration.screen]\nruns = 16\n"), Catch::Contains("runs") && Catch::Contains("12, 20 or 24"));
-  {
-    std::string screen = kScreen;
-    screen.replace(screen.find("lead_step = 0.5\n"), 16, "lead_step = 0.5\nfactors = [\"X9\"]\n");
-    CHECK_THAT(err(screen), Catch::Contains("factors") && Catch::Contains("X9 is not one"));
-  }
-  std::string many = "[calibration.screen]\n";
-  const char* keys[] = {"density", "shear_modulus", "youngs_modulus", "restitution", "static_friction", "rolling_friction", "rolling_damping",
-                        "surface_energy", "steel_restitution", "steel_static_friction"};
-  for (int i = 0; i < 10; ++i)
-    many += "[[calibration.screen.factors]]\nname = \"S" + std::to_string(i) + "\"\nkey = \"" + keys[i] + "\"\nlow = 0.1\nhigh = 0.2\n";
-  CHECK_THAT(err(many), Catch::Contains("2 to 9 candidates"));
-  CHECK_THAT(err("[calibration.screen]\n[[calibration.screen.factors]]\nname = \"A\"\nkey = \"restitution\"\nlow = 0.1\nhigh = 0.2\n"
-                 "[[calibration.screen.factors]]\nname = \"B\"\nkey = \"static_friction\"\nlow = -0.1\nhigh = 0.2\n"),
-             Catch::Contains("static_friction") && Catch::Contains(">= 0"));
-}
-
-TEST_CASE("calibrate_cache_keeps_a_verification_replicate_that_did_not_finish", "[calibrate]") {
-  Dir d;
-  const fs::path out = d.p / "out";
-  CalibrationPlan plan;
-  plan.response = "angle_deg";
-  const std::vector<PointJob> jobs = {{"design 1", "a = 1\n", "h_design", false},
-                                      {"verify surface.2", "a = 2\n", "h_verify", true},
-                                      {"verify deep.1", "a = 3\n", "h_done", true}};
-  // one finished run in the cache
-  const fs::path done = trench::calibration_pipeline::prepare_run_dir(jobs[2], out);
-  fs::create_directories(done / "out");
-  std::ofstream(done / "out" / "summary.json") << "{\"angle_deg\": 27.5}";
-  // the verification replicate fails: its log's error line is kept beside it
-  const fs::path vdir = trench::calibration_pipeline::prepare_run_dir(jobs[1], out);
-  CHECK(fs::exists(vdir / "case.toml"));
-  std::ofstream(vdir / "log.txt") << "lab: filling\nerror: lab: fill did not settle after 400000 steps\n";
-  PointResult r;
-  REQUIRE(trench::calibration_pipeline::mark_not_finished(jobs[1], r, vdir));
-  CHECK(r.failed);
-  CHECK(r.error == "lab: fill did not settle after 400000 steps");
-  REQUIRE(fs::exists(vdir / trench::calibration_pipeline::kNotFinished));
-  // a design run may not fail: nothing is marked (the calibration stops on it)
-  const fs::path ddir = trench::calibration_pipeline::prepare_run_dir(jobs[0], out);
-  PointResult rd;
-  CHECK_FALSE(trench::calibration_pipeline::mark_not_finished(jobs[0], rd, ddir));
-  CHECK_FALSE(fs::exists(ddir / trench::calibration_pipeline::kNotFinished));
-  // on resume: the finished run is read, the failed replicate is not re-run (failed, with its
-  // error), the design run without a summary is run again
-  std::vector<PointResult> res(jobs.size());
-  const auto todo = trench::calibration_pipeline::resolve_cached(jobs, plan, out, res);
-  REQUIRE(todo.size() == 1);
-  CHECK(todo[0] == 0);
-  CHECK(res[2].cached);
-  CHECK(res[2].response == Approx(27.5));
-  CHECK(res[1].cached);
-  CHECK(res[1].failed);
-  CHECK(res[1].error == "lab: fill did not settle after 400000 steps");
-  CHECK(res[1].run_dir == "runs/h_verify");
-  // a run folder made afresh loses the mark (and any output): that run is run again
-  trench::calibration_pipeline::prepare_run_dir(jobs[1], out);
-  CHECK_FALSE(fs::exists(vdir / trench::calibration_pipeline::kNotFinished));
-  std::vector<PointResult> res2(jobs.size());
-  CHECK(trench::calibration_pipeline::resolve_cached(jobs, plan, out, res2).size() == 2);
 }
