@@ -5,4 +5,4 @@
 # switch to the compiled library instead).
 add_library(trench_case_io STATIC case_reader.cpp interaction_reader.cpp scene_case.cpp soil_bin_case.cpp lab_case.cpp trench_case.cpp)
 target_include_directories(trench_case_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trench_case_io PUBLIC trench_dem trench_lab trench_coupling trench_diagnosis nlohmann_json::nlohmann_json)
+target_link_libraries(trench_case_io PUBLIC trench_dem trench_lab trench_coupling trench_diagnosis trench_runs nlohmann_json::nlohmann_json)

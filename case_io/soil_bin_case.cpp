@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "case_io/interaction_reader.hpp"
+#include "runs/interaction_json.hpp"
 
 namespace trench::cases {
 
@@ -177,20 +178,15 @@ void load_soil_bin_case(const std::string& path, SoilBinCase& out) {
 namespace trench::cases {
 
 namespace {
-nlohmann::json interaction_json(const dem::InteractionParams& p) {
-  nlohmann::json j = {{"restitution", p.restitution},
-                      {"static_friction", p.static_friction},
-                      {"rolling_friction", p.rolling_friction},
-                      {"rolling_model", dem::to_string(p.rolling_model)},
-                      {"surface_energy_J_m2", p.surface_energy},
-                      {"damping_model", p.damping_rule == dem::DampingRule::Edem ? "edem" : "exact"}};
-  if (p.bond.enabled)
-    j["bond"] = {{"normal_stiffness_N_m3", p.bond.normal_stiffness}, {"shear_stiffness_N_m3", p.bond.shear_stiffness},
-                 {"normal_strength_Pa", p.bond.normal_strength},     {"shear_strength_Pa", p.bond.shear_strength},
-                 {"disk_scale", p.bond.disk_scale},                  {"contact_radius_factor", p.bond.contact_radius_factor},
-                 {"stiffness_spread", p.bond.stiffness_spread},      {"strength_spread", p.bond.strength_spread}};
-  return j;
-}
+// The interaction keys the soil bin's report has always written (runs/interaction_json.hpp: any
+// other only where it differs from its default).
+constexpr const char* kReportKeys[] = {"restitution",          "static_friction",           "rolling_friction",
+                                       "rolling_model",        "surface_energy",            "damping_model",
+                                       "bond_normal_stiffness", "bond_shear_stiffness",     "bond_normal_strength",
+                                       "bond_shear_strength",  "bond_disk_scale",           "bond_contact_radius_factor",
+                                       "bond_stiffness_spread", "bond_strength_spread"};
+
+nlohmann::json interaction_json(const dem::InteractionParams& p) { return trench::interaction_json(p, {kReportKeys, true}); }
 }  // namespace
 
 nlohmann::json soil_bin_report_json(const dem::SoilBinSpec& s, const dem::SoilBinReport& r) {

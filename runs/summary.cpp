@@ -1,8 +1,29 @@
 #include "runs/summary.hpp"
 
 #include "dem/terms/registry.hpp"
+#include "runs/interaction_json.hpp"
 
 namespace trench {
+
+namespace {
+// The interaction keys the summary has always written (runs/interaction_json.hpp: any other only
+// where it differs from its default).
+constexpr const char* kSummaryKeys[] = {"restitution",
+                                        "damping_model",
+                                        "static_friction",
+                                        "rolling_friction",
+                                        "rolling_model",
+                                        "surface_energy",
+                                        "bond_normal_stiffness",
+                                        "bond_shear_stiffness",
+                                        "bond_normal_strength",
+                                        "bond_shear_strength",
+                                        "bond_disk_scale",
+                                        "bond_contact_radius_factor",
+                                        "bond_stiffness_spread",
+                                        "bond_strength_spread",
+                                        "bond_break_on_separation"};
+}  // namespace
 
 nlohmann::json simulation_summary(const dem::Simulation& sim) {
   nlohmann::json j;
@@ -37,22 +58,12 @@ nlohmann::json simulation_summary(const dem::Simulation& sim) {
       if (!M.has_interaction(a, b)) continue;
       const auto& L = M.law(a, b);
       const auto& p = M.interaction(a, b);
-      nlohmann::json e = {{"terms", dem::terms::active_terms(L)},
-                          {"restitution", p.restitution},
-                          {"damping_model", p.damping_rule == dem::DampingRule::Exact ? "exact" : "edem"},
-                          {"beta", L.beta},
-                          {"static_friction", L.mu_s},
-                          {"rolling_friction", L.mu_r},
-                          {"rolling_model", dem::to_string(L.rolling)},
-                          {"surface_energy", L.gamma},
-                          {"E_star", L.E_star},
-                          {"G_star", L.G_star}};
-      if (L.bond.enabled)
-        e["bond"] = {{"normal_stiffness", L.bond.normal_stiffness}, {"shear_stiffness", L.bond.shear_stiffness},
-                     {"normal_strength", L.bond.normal_strength}, {"shear_strength", L.bond.shear_strength},
-                     {"disk_scale", L.bond.disk_scale}, {"contact_radius_factor", L.bond.contact_radius_factor},
-                     {"stiffness_spread", L.bond.stiffness_spread}, {"strength_spread", L.bond.strength_spread},
-                     {"break_on_separation", L.bond.break_on_separation}};
+      nlohmann::json e = interaction_json(p, {kSummaryKeys, false});
+      e["terms"] = dem::terms::active_terms(L);
+      e["rolling_model"] = dem::to_string(L.rolling);   // as resolved: none where rolling_friction = 0
+      e["beta"] = L.beta;
+      e["E_star"] = L.E_star;
+      e["G_star"] = L.G_star;
       j["interactions"][m.name + "-" + M.material(b).name] = e;
     }
   }

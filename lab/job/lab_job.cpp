@@ -12,6 +12,7 @@
 #include "case_io/lab_case.hpp"
 #include "runs/progress.hpp"
 #include "runs/run_output.hpp"
+#include "runs/interaction_json.hpp"
 #include "runs/summary.hpp"
 
 namespace trench::jobs {
@@ -30,24 +31,24 @@ void commit_run(RunOutput& out, nlohmann::json& j, const LabPictureFiles& pics, 
 
 nlohmann::json soil_json(const lab::LabSoil& s, const std::string& layer) {
   const auto& L = s.layer;
-  auto pair = [](const dem::InteractionParams& p) {
-    nlohmann::json j = {{"restitution", p.restitution},         {"static_friction", p.static_friction},
-                        {"rolling_friction", p.rolling_friction}, {"rolling_model", dem::to_string(p.rolling_model)},
-                        {"surface_energy_J_m2", p.surface_energy}};
-    if (p.bond.enabled)
-      j["bond"] = {{"normal_stiffness_N_m3", p.bond.normal_stiffness}, {"shear_stiffness_N_m3", p.bond.shear_stiffness},
-                   {"normal_strength_Pa", p.bond.normal_strength},     {"shear_strength_Pa", p.bond.shear_strength},
-                   {"disk_scale", p.bond.disk_scale},                  {"contact_radius_factor", p.bond.contact_radius_factor},
-                   {"break_on_separation", p.bond.break_on_separation}};
-    return j;
+  // the keys the lab's summary has always written; any other where it differs from the paper
+  // layer the soil starts from (runs/interaction_json.hpp)
+  static constexpr const char* kKeys[] = {"restitution",           "static_friction",      "rolling_friction",
+                                          "rolling_model",         "surface_energy",       "bond_normal_stiffness",
+                                          "bond_shear_stiffness",  "bond_normal_strength", "bond_shear_strength",
+                                          "bond_disk_scale",       "bond_contact_radius_factor",
+                                          "bond_break_on_separation"};
+  const dem::SoilLayerSpec paper = dem::SoilBinSpec::paper_layer(layer);
+  auto pair = [&](const dem::InteractionParams& p, const dem::InteractionParams& from) {
+    return trench::interaction_json(p, {kKeys, true}, &from);
   };
   return {{"layer", layer},
           {"source", "dem::SoilBinSpec::paper_layer(\"" + layer + "\") (Table 7, Table 1 centre) with the case's [lab.soil] overrides"},
           {"density_kg_m3", L.soil.density},
           {"shear_modulus_Pa", L.soil.shear_modulus},
           {"poisson", L.soil.poisson},
-          {"soil_soil", pair(L.soil_soil)},
-          {"soil_steel", pair(L.soil_steel)},
+          {"soil_soil", pair(L.soil_soil, paper.soil_soil)},
+          {"soil_steel", pair(L.soil_steel, paper.soil_steel)},
           {"diameter", {{"mean_m", s.mean_diameter()}, {"std_m", s.std_diameter()}, {"min_m", s.min_diameter()},
                         {"max_m", s.max_diameter()}, {"coarse_grained", s.coarse_grain_diameter > 0},
                         {"distribution", "normal truncated at mean +- " + std::to_string(s.truncation) + " std"}}},
