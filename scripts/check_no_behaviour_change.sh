@@ -16,7 +16,9 @@
 #                     earlier `calibrate --out CACHE`) is copied into a fresh output folder and
 #                     `calibrate --plan PLAN --no-pictures` replays it there; every file but runs/
 #                     is compared (diff -r). A replay that ran anything (not all runs from the
-#                     cache) is reported, since its numbers are new DEM runs, not a replay.
+#                     cache) is reported, since its numbers are new DEM runs, not a replay. A
+#                     difference only in "wall_seconds" lines (the invocation's own time, in
+#                     validation.json) is reported as such and not counted.
 #   VALIDATIONS       the same for `validate --plan PLAN` (figures included; under xvfb-run when
 #                     there is no DISPLAY).
 # Example (the caches on the machine where this was written):
@@ -26,7 +28,7 @@
 set -u
 
 if [[ $# -lt 2 ]]; then
-  sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
 fi
 before=$(realpath "$1")
@@ -50,7 +52,10 @@ if [[ -z ${DISPLAY:-} ]] && command -v xvfb-run >/dev/null; then xrun=(xvfb-run 
 same() {   # same LABEL A B: cmp/diff and say so
   local label=$1 a=$2 b=$3
   if [[ -d $a ]]; then
-    if diff -r -x runs "$a" "$b" >"$work/$label.diff" 2>&1; then echo "IDENTICAL  $label"; else
+    if diff -r -x runs "$a" "$b" >"$work/$label.diff" 2>&1; then echo "IDENTICAL  $label"
+    elif diff -r -x runs -I '"wall_seconds": ' "$a" "$b" >/dev/null 2>&1; then
+      echo "IDENTICAL  $label, but for the invocation's wall time (\"wall_seconds\" lines, $work/$label.diff)"
+    else
       echo "DIFFERENT  $label (see $work/$label.diff)"; head -20 "$work/$label.diff"; status=1; fi
   elif cmp "$a" "$b"; then echo "IDENTICAL  $label"; else echo "DIFFERENT  $label"; status=1; fi
 }
@@ -70,7 +75,7 @@ fi
 
 replay() {   # replay KIND PLAN CACHE
   local kind=$1 plan=$2 cache=$3 name
-  name=${kind}_$(basename "${plan%.toml}")
+  name=${kind}_$(basename "$(dirname "$plan")")_$(basename "${plan%.toml}")
   if [[ ! -d $cache/runs ]]; then echo "MISSING    $name: no run cache at $cache/runs"; status=1; return; fi
   for side in before after; do
     local exe=$before out=$work/$side/$name
