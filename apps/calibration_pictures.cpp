@@ -1,4 +1,5 @@
 #include "apps/calibration_pictures.hpp"
+#include "common/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,11 +17,7 @@ namespace fs = std::filesystem;
 using nlohmann::ordered_json;
 
 namespace {
-std::string fmtg(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using trench::text::fmt;
 constexpr viz::Rgb kBlue{31, 119, 180}, kGreen{44, 160, 44}, kRed{214, 39, 40}, kGrey{150, 150, 150},
     kBlack{20, 20, 20};
 }  // namespace
@@ -83,7 +80,7 @@ CalibrationPictures draw_envelope_pictures(const fs::path& dir, const ordered_js
       viz::PlotSeries line{"", {}, {}};
       if (t.contains("cohesion_kPa")) {
         const double c = t["cohesion_kPa"].get<double>(), tp = std::tan(t["friction_angle_deg"].get<double>() * M_PI / 180);
-        line.name = layer + " target: c " + fmtg("%.3g", c) + " kPa, phi " + fmtg("%.3g", t["friction_angle_deg"].get<double>()) + " deg";
+        line.name = layer + " target: c " + fmt("%.3g", c) + " kPa, phi " + fmt("%.3g", t["friction_angle_deg"].get<double>()) + " deg";
         line.x = {0.0, sigma.back()};
         line.y = {c, c + sigma.back() * tp};
       } else {
@@ -99,8 +96,8 @@ CalibrationPictures draw_envelope_pictures(const fs::path& dir, const ordered_js
       pred.colour = kGrey;
       pred.width = 1.5f;
       p.series.push_back(pred);
-      whiskered(s, layer + " DEM (c " + fmtg("%.3g", s["verified_line"]["cohesion_kPa"].get<double>()) + " kPa, phi " +
-                       fmtg("%.3g", s["verified_line"]["friction_angle_deg"].get<double>()) + " deg)", col, 2.5f);
+      whiskered(s, layer + " DEM (c " + fmt("%.3g", s["verified_line"]["cohesion_kPa"].get<double>()) + " kPa, phi " +
+                       fmt("%.3g", s["verified_line"]["friction_angle_deg"].get<double>()) + " deg)", col, 2.5f);
     }
     if (j.contains("direct") && j["direct"].is_object())
       for (const auto& s : j["direct"]["solutions"]) whiskered(s, s.at("layer").get<std::string>() + " direct route, DEM", kBlack, 1.8f);
@@ -150,7 +147,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
         const boost::math::students_t dist(df);
         const double alpha = sc["alpha"].get<double>();
         const double tc = boost::math::quantile(boost::math::complement(dist, alpha / 2));
-        b.markers = {{viz::Marker::Orientation::Horizontal, tc, "p = " + fmtg("%g", alpha) + " (t = " + fmtg("%.2f", tc) + ", df " + std::to_string(df) + ")", kRed}};
+        b.markers = {{viz::Marker::Orientation::Horizontal, tc, "p = " + fmt("%g", alpha) + " (t = " + fmt("%.2f", tc) + ", df " + std::to_string(df) + ")", kRed}};
       }
       b.width = 1400;
       b.height = 700;
@@ -180,7 +177,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
       std::size_t q = 0;
       for (const auto& s : j.at("solutions"))
         p.markers.push_back({viz::Marker::Orientation::Horizontal, s["target"].get<double>(),
-                             "target " + s["layer"].get<std::string>() + " " + fmtg("%.4g", s["target"].get<double>()), tc[q++ % 3]});
+                             "target " + s["layer"].get<std::string>() + " " + fmt("%.4g", s["target"].get<double>()), tc[q++ % 3]});
       p.width = 1100;
       p.height = 650;
       p.path = dir / "ascent.png";
@@ -195,7 +192,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
       std::stable_sort(ts.begin(), ts.end(), [](const auto* a, const auto* b) { return std::abs(a->t) > std::abs(b->t); });
       viz::BarSpec b;
       b.title = "Response surface of " + response + ": |t| of each term (" + std::to_string(fit.n) + " runs, R2 " +
-                fmtg("%.3f", fit.r2) + ")";
+                fmt("%.3f", fit.r2) + ")";
       b.ylabel = "|t| = |coefficient| / standard error";
       viz::BarSeries s{"|t|", {}, kBlue};
       for (const auto* t : ts) {
@@ -206,7 +203,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
       if (fit.df_residual > 0) {
         const boost::math::students_t dist(fit.df_residual);
         const double tc = boost::math::quantile(boost::math::complement(dist, 0.025));
-        b.markers = {{viz::Marker::Orientation::Horizontal, tc, "p = 0.05 (t = " + fmtg("%.2f", tc) + ", df " + std::to_string(fit.df_residual) + ")", kRed}};
+        b.markers = {{viz::Marker::Orientation::Horizontal, tc, "p = 0.05 (t = " + fmt("%.2f", tc) + ", df " + std::to_string(fit.df_residual) + ")", kRed}};
       }
       b.width = 1400;
       b.height = 700;
@@ -246,8 +243,8 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
       for (int q = 0; q < k; ++q)
         if (q != a && q != c)
           fixed += (fixed.empty() ? "" : ", ") + factors[static_cast<std::size_t>(q)]["name"].get<std::string>() + " = " +
-                   fmtg("%.4g", natural(q, x0[static_cast<std::size_t>(q)]));
-      p.title = layer + ": fitted " + response + " (target " + fmtg("%.4g", target) + " " + unit + ")" +
+                   fmt("%.4g", natural(q, x0[static_cast<std::size_t>(q)]));
+      p.title = layer + ": fitted " + response + " (target " + fmt("%.4g", target) + " " + unit + ")" +
                 (fixed.empty() ? std::string() : "; " + fixed);
       p.xlabel = factors[static_cast<std::size_t>(a)]["name"].get<std::string>() + " " + factors[static_cast<std::size_t>(a)]["key"].get<std::string>();
       p.ylabel = factors[static_cast<std::size_t>(c)]["name"].get<std::string>() + " " + factors[static_cast<std::size_t>(c)]["key"].get<std::string>();
@@ -262,7 +259,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
         const double level = lo + (hi - lo) * (l + 0.5) / levels;
         const auto cs = to_natural(viz::contour_segments(model_at, -1, 1, -1, 1, 60, 60, level));
         if (cs.size() == 0) continue;
-        viz::PlotSeries ser{fmtg("%.4g ", level) + unit, cs.x, cs.y};
+        viz::PlotSeries ser{fmt("%.4g ", level) + unit, cs.x, cs.y};
         ser.style = viz::PlotSeries::Style::Segments;
         ser.colour = palette[l];
         ser.width = 1.5f;
@@ -270,7 +267,7 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
       }
       const auto ct = to_natural(viz::contour_segments(model_at, -1, 1, -1, 1, 120, 120, target));
       if (ct.size() > 0) {
-        viz::PlotSeries ser{"target " + fmtg("%.4g ", target) + unit, ct.x, ct.y};
+        viz::PlotSeries ser{"target " + fmt("%.4g ", target) + unit, ct.x, ct.y};
         ser.style = viz::PlotSeries::Style::Segments;
         ser.colour = kBlack;
         ser.width = 3.0f;
@@ -356,8 +353,8 @@ CalibrationPictures draw_calibration_pictures(const fs::path& dir, const ordered
         p.series.push_back(t.pts);
       }
       const double bar = 100 * j.value("bar", 0.03);
-      p.markers = {{viz::Marker::Orientation::Horizontal, bar, "+" + fmtg("%.0f", bar) + " % (the bar)", kGrey},
-                   {viz::Marker::Orientation::Horizontal, -bar, "-" + fmtg("%.0f", bar) + " %", kGrey},
+      p.markers = {{viz::Marker::Orientation::Horizontal, bar, "+" + fmt("%.0f", bar) + " % (the bar)", kGrey},
+                   {viz::Marker::Orientation::Horizontal, -bar, "-" + fmt("%.0f", bar) + " %", kGrey},
                    {viz::Marker::Orientation::Horizontal, 0.0, "target", kBlack}};
       p.x_range = std::make_pair(0.4, static_cast<double>(sols.size()) + 0.6);
       p.width = 1200;

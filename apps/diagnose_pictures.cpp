@@ -1,4 +1,5 @@
 #include "apps/diagnose_pictures.hpp"
+#include "common/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,11 +17,7 @@ namespace {
 
 const viz::Rgb kRecorded{120, 120, 120}, kBase{0, 114, 178}, kFitted{213, 94, 0}, kRegion{204, 121, 167}, kBand{90, 90, 90};
 
-std::string fmtg(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
+using trench::text::fmt;
 
 viz::PlotSeries line(const std::string& name, std::vector<double> x, std::vector<double> y, viz::Rgb c, float w) {
   viz::PlotSeries s{name, std::move(x), std::move(y)};
@@ -110,7 +107,7 @@ DiagnosisPictures draw_diagnosis_pictures(const fs::path& dir, const diagnosis::
     if (a.size() >= 2) {
       const int w = correlation_window(d.rho_force);
       const double dx = (a.x.back() - a.x.front()) / static_cast<double>(a.size() - 1);
-      const std::string avg = "running means over " + fmtg("%.0f", 1e3 * w * dx) + " mm (" + std::to_string(w) +
+      const std::string avg = "running means over " + fmt("%.0f", 1e3 * w * dx) + " mm (" + std::to_string(w) +
                               " samples: the noise's correlation length)";
       viz::PlotSpec p;
       p.title = "Draft along travel, " + avg;
@@ -122,8 +119,8 @@ DiagnosisPictures draw_diagnosis_pictures(const fs::path& dir, const diagnosis::
       p.series.push_back(line(fit_name, b.x, running_mean(b.fx_sim, w), kFitted, 3.0f));
       p.shaded_x = std::make_pair(rec.conditions.zone_x0, rec.conditions.zone_x1);
       for (const auto& r : d.located_base.force.regions) {
-        p.markers.push_back({viz::Marker::Orientation::Vertical, r.from, "region from " + fmtg("%.3f", r.from) + " m", kRegion});
-        p.markers.push_back({viz::Marker::Orientation::Vertical, r.to, "to " + fmtg("%.3f", r.to) + " m", kRegion});
+        p.markers.push_back({viz::Marker::Orientation::Vertical, r.from, "region from " + fmt("%.3f", r.from) + " m", kRegion});
+        p.markers.push_back({viz::Marker::Orientation::Vertical, r.to, "to " + fmt("%.3f", r.to) + " m", kRegion});
       }
       p.path = dir / "draft.png";
       viz::render_plot(p);

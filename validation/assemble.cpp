@@ -283,16 +283,16 @@ std::vector<std::string> validation_failures(const json& v) {
   for (const auto& q : v.at("field")) {
     const double e = dnum(q.value("error", json()));
     if (!(std::isfinite(e) && std::abs(e) <= fb))
-      out.push_back(q.value("quantity", std::string("?")) + ": " + fmt("%.4g", dnum(q.value("engine", json()))) + " " +
-                    q.value("unit", std::string()) + " vs field " + fmt("%.4g", dnum(q.value("field", json()))) + " (" + pct(e) +
-                    ", bound " + fmt("%.0f %%", 100 * fb) + ")");
+      out.push_back(q.value("quantity", std::string("?")) + ": " + fmt_or_na("%.4g", dnum(q.value("engine", json()))) + " " +
+                    q.value("unit", std::string()) + " vs field " + fmt_or_na("%.4g", dnum(q.value("field", json()))) + " (" + pct(e) +
+                    ", bound " + fmt_or_na("%.0f %%", 100 * fb) + ")");
   }
   for (const auto& q : v.at("lab")) {
     const double e = dnum(q.value("error", json()));
     if (!(std::isfinite(e) && std::abs(e) <= lb))
       out.push_back(q.value("layer", std::string("?")) + " " + q.value("test", std::string("?")) + ": " +
-                    fmt("%.4g", dnum(q.value("engine", json()))) + " vs target " + fmt("%.4g", dnum(q.value("target", json()))) +
-                    " (" + pct(e) + ", bound " + fmt("%.0f %%", 100 * lb) + ")");
+                    fmt_or_na("%.4g", dnum(q.value("engine", json()))) + " vs target " + fmt_or_na("%.4g", dnum(q.value("target", json()))) +
+                    " (" + pct(e) + ", bound " + fmt_or_na("%.0f %%", 100 * lb) + ")");
   }
   return out;
 }

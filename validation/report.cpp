@@ -24,29 +24,29 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     << (v.contains("bins_option") ? " --bins " + std::to_string(v["bins_option"].get<int>()) : std::string())
     << "` (version " << v["version"].get<std::string>() << "): " << v["dem_runs"].get<int>() << " DEM runs";
   if (v.contains("dem_wall_seconds_summed"))
-    m << " taking " << fmt("%.0f", v["dem_wall_seconds_summed"].get<double>()) << " s of wall time summed over the runs";
+    m << " taking " << fmt_or_na("%.0f", v["dem_wall_seconds_summed"].get<double>()) << " s of wall time summed over the runs";
   const int cached = v.contains("runs_cached") ? v["runs_cached"].get<int>() : 0;
-  m << "; this invocation took " << fmt("%.0f", v["wall_seconds"].get<double>()) << " s"
+  m << "; this invocation took " << fmt_or_na("%.0f", v["wall_seconds"].get<double>()) << " s"
     << (cached > 0 ? " (" + std::to_string(cached) + " run(s) came from the cache of an earlier one)" : std::string())
     << ". Every number below is as measured by that "
     << "command; nothing is edited by hand. Field values and the paper's errors: Hao et al. 2025 (../shared/seed/), Section 3.3.\n\n";
 
-  m << "## Field quantities (bound " << fmt("%.0f %%", 100 * fb) << ")\n\n";
-  m << "| quantity | field | this engine | error | paper's error | within " << fmt("%.0f %%", 100 * fb) << " | within 5 % |\n";
+  m << "## Field quantities (bound " << fmt_or_na("%.0f %%", 100 * fb) << ")\n\n";
+  m << "| quantity | field | this engine | error | paper's error | within " << fmt_or_na("%.0f %%", 100 * fb) << " | within 5 % |\n";
   m << "| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& q : v["field"]) {
     const std::string u = q["unit"].get<std::string>();
     const int nbins = q.value("bins", 1), nmeas = q.value("bins_measured", q["engine"].is_number() ? 1 : 0);
-    std::string eng = q["engine"].is_number() ? fmt("%.1f ", q["engine"].get<double>()) + u : "not measured (no trench found)";
+    std::string eng = q["engine"].is_number() ? fmt_or_na("%.1f ", q["engine"].get<double>()) + u : "not measured (no trench found)";
     if (nbins > 1) {
       eng += q["engine"].is_number() ? " (mean of " + std::to_string(nmeas) + " of " + std::to_string(nbins) + " bins" +
-                                           (q["se_of_mean"].is_number() ? ", SE " + fmt("%.1f", q["se_of_mean"].get<double>()) : std::string()) + ")"
+                                           (q["se_of_mean"].is_number() ? ", SE " + fmt_or_na("%.1f", q["se_of_mean"].get<double>()) : std::string()) + ")"
                                      : " in any of " + std::to_string(nbins) + " bins";
     } else if (q.contains("engine_std") && q["engine_std"].is_number()) {
-      eng += " (± " + fmt("%.0f", q["engine_std"].get<double>()) + " along the track)";
+      eng += " (± " + fmt_or_na("%.0f", q["engine_std"].get<double>()) + " along the track)";
     }
-    m << "| " << q["quantity"].get<std::string>() << " | " << fmt("%.2f ", q["field"].get<double>()) << u << " | " << eng << " | "
-      << pct(dnum(q["error"])) << " | " << (q["paper_error"].is_number() ? fmt("%.2f %%", 100 * q["paper_error"].get<double>()) : "n/a")
+    m << "| " << q["quantity"].get<std::string>() << " | " << fmt_or_na("%.2f ", q["field"].get<double>()) << u << " | " << eng << " | "
+      << pct(dnum(q["error"])) << " | " << (q["paper_error"].is_number() ? fmt_or_na("%.2f %%", 100 * q["paper_error"].get<double>()) : "n/a")
       << " | " << (q["within_bound"].get<bool>() ? "yes" : "**no**") << " | " << (q["within_5_percent"].get<bool>() ? "yes" : "no") << " |\n";
   }
   std::vector<std::string> in5, miss;
@@ -59,7 +59,7 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
     return s.empty() ? std::string("none") : s;
   };
-  m << "\nWithin 5 %: " << join(in5) << ". Outside " << fmt("%.0f %%", 100 * fb) << ": " << join(miss) << ".\n\n";
+  m << "\nWithin 5 %: " << join(in5) << ". Outside " << fmt_or_na("%.0f %%", 100 * fb) << ": " << join(miss) << ".\n\n";
   if (v.contains("field_bins") && v["field_bins"].size() > 1) {
     const auto& bins = v["field_bins"];
     m << "Each field quantity is the mean over " << bins.size() << " bins: the field trench case as written and on "
@@ -72,17 +72,17 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
       if (!q.contains("error_95_interval")) continue;
       m << "- " << q["quantity"].get<std::string>() << ": error " << pct(dnum(q["error"])) << ", 95 % interval "
         << pct(q["error_95_interval"][0].get<double>()) << " … " << pct(q["error_95_interval"][1].get<double>()) << ", sd between bins "
-        << fmt("%.1f ", dnum(q["sd_between_bins"])) << q["unit"].get<std::string>() << ": " << q["decided"].get<std::string>() << ".\n";
+        << fmt_or_na("%.1f ", dnum(q["sd_between_bins"])) << q["unit"].get<std::string>() << ": " << q["decided"].get<std::string>() << ".\n";
     }
     m << "\n| bin | soil_bin.seed | particles | bonds | draft (N) | ± along the track | trench width (mm) | ridge height (mm) | valid stations | "
          "surface on the centre line (mm above the original, median of stations) | wall (s) |\n"
       << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const auto& b : bins)
-      m << "| " << b["bin"].get<int>() << " | " << b["soil_bin_seed"].get<long long>() << " | " << fmt("%.0f", dnum(b["particles"])) << " | "
-        << fmt("%.0f", dnum(b["bonds"])) << " | " << fmt("%.1f", dnum(b["draft_force_N"])) << " | " << fmt("%.0f", dnum(b["draft_force_std_N"]))
-        << " | " << fmt("%.1f", dnum(b["trench_width_mm"])) << " | " << fmt("%.1f", dnum(b["ridge_height_mm"])) << " | "
-        << fmt("%.0f", dnum(b["valid_stations"])) << " | " << fmt("%+.0f", dnum(b.value("centre_height_median_mm", json())))
-        << " | " << fmt("%.0f", dnum(b["wall_seconds"])) << " |\n";
+      m << "| " << b["bin"].get<int>() << " | " << b["soil_bin_seed"].get<long long>() << " | " << fmt_or_na("%.0f", dnum(b["particles"])) << " | "
+        << fmt_or_na("%.0f", dnum(b["bonds"])) << " | " << fmt_or_na("%.1f", dnum(b["draft_force_N"])) << " | " << fmt_or_na("%.0f", dnum(b["draft_force_std_N"]))
+        << " | " << fmt_or_na("%.1f", dnum(b["trench_width_mm"])) << " | " << fmt_or_na("%.1f", dnum(b["ridge_height_mm"])) << " | "
+        << fmt_or_na("%.0f", dnum(b["valid_stations"])) << " | " << fmt_or_na("%+.0f", dnum(b.value("centre_height_median_mm", json())))
+        << " | " << fmt_or_na("%.0f", dnum(b["wall_seconds"])) << " |\n";
     m << "\n";
     // no bin opened a trench: where the soil over the track is
     int open = 0, lifted = 0;
@@ -97,34 +97,34 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
       }
     }
     if (open == 0 && lifted == static_cast<int>(bins.size()))
-      m << "No bin opened a trench at any station, and in every bin the surface on the centre line stands " << fmt("%.0f", lo) << "–"
-        << fmt("%.0f mm", hi) << " above the original surface (median of the stations): the soil over the track was lifted "
+      m << "No bin opened a trench at any station, and in every bin the surface on the centre line stands " << fmt_or_na("%.0f", lo) << "–"
+        << fmt_or_na("%.0f mm", hi) << " above the original surface (median of the stations): the soil over the track was lifted "
         << "over the cut, not cut and thrown aside (the cross-section figure).\n\n";
 
   }
 
-  m << "## Lab verifications with the trench's own parameters and particle size (bound " << fmt("%.0f %%", 100 * lb) << ")\n\n";
+  m << "## Lab verifications with the trench's own parameters and particle size (bound " << fmt_or_na("%.0f %%", 100 * lb) << ")\n\n";
   if (v.contains("lab_conditions")) {
     const auto& lc = v["lab_conditions"];
     m << "Each verification is the mean of " << lc["verify_replicates"].get<int>() << " run(s), each a new packing and none of the calibration's (seeds at offset " << kLabSeedOffset
       << " of each 10000); the shear "
-      << "strength at " << fmt("%g", lc["verify_stress_kPa"].get<double>()) << " kPa is measured at "
+      << "strength at " << fmt_or_na("%g", lc["verify_stress_kPa"].get<double>()) << " kPa is measured at "
       << lc["verification_shear_speed"].get<std::string>() << " shear speed, one normal stress per specimen, as the calibration "
       << "verified it. The Mohr–Coulomb lines below come from separate specimens ("
       << lc["mohr_coulomb_replicates"].get<int>() << " run(s) a stress"
-      << (lc["mohr_coulomb_shear_speed_mps"].is_number() ? ", at " + fmt("%g m/s", lc["mohr_coulomb_shear_speed_mps"].get<double>()) : std::string())
+      << (lc["mohr_coulomb_shear_speed_mps"].is_number() ? ", at " + fmt_or_na("%g m/s", lc["mohr_coulomb_shear_speed_mps"].get<double>()) : std::string())
       << ").\n\n";
   }
-  m << "| layer | test | target | this engine (mean ± sd of runs) | error | paper's error | within " << fmt("%.0f %%", 100 * lb) << " |\n";
+  m << "| layer | test | target | this engine (mean ± sd of runs) | error | paper's error | within " << fmt_or_na("%.0f %%", 100 * lb) << " |\n";
   m << "| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& q : v["lab"])
-    m << "| " << q["layer"].get<std::string>() << " | " << q["test"].get<std::string>() << " | " << fmt("%.2f ", q["target"].get<double>())
-      << q["unit"].get<std::string>() << " | " << fmt("%.2f ", dnum(q["engine"])) << q["unit"].get<std::string>()
+    m << "| " << q["layer"].get<std::string>() << " | " << q["test"].get<std::string>() << " | " << fmt_or_na("%.2f ", q["target"].get<double>())
+      << q["unit"].get<std::string>() << " | " << fmt_or_na("%.2f ", dnum(q["engine"])) << q["unit"].get<std::string>()
       << (q.contains("engine_sd_over_runs") && q["engine_sd_over_runs"].is_number()
-              ? " ± " + fmt("%.2f", q["engine_sd_over_runs"].get<double>()) + " (" + std::to_string(q["runs"].size()) + " runs)"
+              ? " ± " + fmt_or_na("%.2f", q["engine_sd_over_runs"].get<double>()) + " (" + std::to_string(q["runs"].size()) + " runs)"
               : std::string())
       << " | "
-      << pct(dnum(q["error"])) << " | " << (q["paper_error"].is_number() ? fmt("%.2f %%", 100 * q["paper_error"].get<double>()) : "not printed")
+      << pct(dnum(q["error"])) << " | " << (q["paper_error"].is_number() ? fmt_or_na("%.2f %%", 100 * q["paper_error"].get<double>()) : "not printed")
       << " | " << (q["within_bound"].get<bool>() ? "yes" : "**no**") << " |\n";
 
   if (v.contains("lab_runs_not_finished"))
@@ -134,30 +134,30 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
   m << "\n## Mohr–Coulomb lines from this engine's shear tests\n\n| layer | shear strength (kPa) at normal stress (kPa) | cohesion c (kPa) | friction angle φ (°) | R² |\n| --- | --- | --- | --- | --- |\n";
   for (const auto& q : v["mohr_coulomb"]) {
     std::string st;
-    for (const auto& [k, x] : q["shear_strength_kPa"].items()) st += (st.empty() ? "" : ", ") + fmt("%.1f", dnum(x)) + " @ " + k;
-    m << "| " << q["layer"].get<std::string>() << " | " << st << " | " << fmt("%.1f", dnum(q["cohesion_kPa"])) << " | "
-      << fmt("%.1f", dnum(q["friction_angle_deg"])) << " | " << fmt("%.3f", dnum(q["r2"])) << " |\n";
+    for (const auto& [k, x] : q["shear_strength_kPa"].items()) st += (st.empty() ? "" : ", ") + fmt_or_na("%.1f", dnum(x)) + " @ " + k;
+    m << "| " << q["layer"].get<std::string>() << " | " << st << " | " << fmt_or_na("%.1f", dnum(q["cohesion_kPa"])) << " | "
+      << fmt_or_na("%.1f", dnum(q["friction_angle_deg"])) << " | " << fmt_or_na("%.3f", dnum(q["r2"])) << " |\n";
   }
 
   m << "\n## Analytical cross-check: the universal earthmoving equation\n\n";
   const auto& em = v["earthmoving"];
   if (em.contains("2d")) {
     const auto& i = em["inputs"];
-    m << "Inputs (" << i["averaging"].get<std::string>() << "): width " << fmt("%.3f m", dnum(i["width_m"])) << ", depth "
-      << fmt("%.3f m", dnum(i["depth_m"])) << ", rake α = " << fmt("%.1f°", dnum(i["rake_deg"])) << ", γ = "
-      << fmt("%.0f N/m³", dnum(i["unit_weight_N_m3"])) << " (bulk density " << fmt("%.0f kg/m³", dnum(i["bulk_density_kg_m3"]))
-      << " of the bin), c = " << fmt("%.2f kPa", dnum(i["cohesion_kPa"])) << ", φ = " << fmt("%.1f°", dnum(i["friction_angle_deg"]))
-      << ", δ = atan(μ soil–steel) = " << fmt("%.1f°", dnum(i["tool_friction_deg"])) << ", adhesion and surcharge 0.\n\n";
+    m << "Inputs (" << i["averaging"].get<std::string>() << "): width " << fmt_or_na("%.3f m", dnum(i["width_m"])) << ", depth "
+      << fmt_or_na("%.3f m", dnum(i["depth_m"])) << ", rake α = " << fmt_or_na("%.1f°", dnum(i["rake_deg"])) << ", γ = "
+      << fmt_or_na("%.0f N/m³", dnum(i["unit_weight_N_m3"])) << " (bulk density " << fmt_or_na("%.0f kg/m³", dnum(i["bulk_density_kg_m3"]))
+      << " of the bin), c = " << fmt_or_na("%.2f kPa", dnum(i["cohesion_kPa"])) << ", φ = " << fmt_or_na("%.1f°", dnum(i["friction_angle_deg"]))
+      << ", δ = atan(μ soil–steel) = " << fmt_or_na("%.1f°", dnum(i["tool_friction_deg"])) << ", adhesion and surcharge 0.\n\n";
     m << "| model | failure plane β | N_γ | N_c | N_q | draft H | vertical V | error vs field |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const char* k : {"2d", "3d"}) {
       const auto& r = em[k];
-      m << "| " << r["model"].get<std::string>() << " | " << fmt("%.1f°", dnum(r["beta_deg"])) << " | " << fmt("%.3f", dnum(r["N_gamma"]))
-        << " | " << fmt("%.3f", dnum(r["N_c"])) << " | " << fmt("%.3f", dnum(r["N_q"])) << " | " << fmt("%.0f N", dnum(r["draft_N"]))
-        << " | " << fmt("%.0f N", dnum(r["vertical_N"])) << " | " << pct(dnum(r["error_vs_field"])) << " |\n";
+      m << "| " << r["model"].get<std::string>() << " | " << fmt_or_na("%.1f°", dnum(r["beta_deg"])) << " | " << fmt_or_na("%.3f", dnum(r["N_gamma"]))
+        << " | " << fmt_or_na("%.3f", dnum(r["N_c"])) << " | " << fmt_or_na("%.3f", dnum(r["N_q"])) << " | " << fmt_or_na("%.0f N", dnum(r["draft_N"]))
+        << " | " << fmt_or_na("%.0f N", dnum(r["vertical_N"])) << " | " << pct(dnum(r["error_vs_field"])) << " |\n";
     }
     const double dem = dnum(v["field"][0]["engine"]), field = v["field"][0]["field"].get<double>();
-    m << "| DEM (this engine) | | | | | " << fmt("%.0f N", dem) << " | | " << pct((dem - field) / field) << " |\n";
-    m << "| field | | | | | " << fmt("%.0f N", field) << " | | |\n\n";
+    m << "| DEM (this engine) | | | | | " << fmt_or_na("%.0f N", dem) << " | | " << pct((dem - field) / field) << " |\n";
+    m << "| field | | | | | " << fmt_or_na("%.0f N", field) << " | | |\n\n";
     for (const char* k : {"2d", "3d"})
       if (dnum(em[k]["beta_deg"]) > 89.9)
         m << "Note: the " << em[k]["model"].get<std::string>() << " least force lies at the edge of its range (β = 90°"
@@ -167,7 +167,7 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     if (em.contains("envelope_for_field_draft")) {
       const auto& e = em["envelope_for_field_draft"];
       m << "**Which envelope the field draft asks for.** The lab targets fix the shear strength at one normal stress ("
-        << fmt("%.1f kPa", dnum(e["tau_ref_kPa"])) << " at " << fmt("%.0f kPa", dnum(e["sigma_ref_kPa"]))
+        << fmt_or_na("%.1f kPa", dnum(e["tau_ref_kPa"])) << " at " << fmt_or_na("%.0f kPa", dnum(e["sigma_ref_kPa"]))
         << ", the targets weighted as above), not how it splits into cohesion and friction: every line τ = c + σ tan φ "
            "through that point has c = τ_ref − σ_ref tan φ. Along those lines the equation's draft falls as φ rises (the tool "
            "works the soil at a few kPa of overburden, where c dominates); the field draft picks one:\n\n"
@@ -176,11 +176,11 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
         if (!e.contains(k)) continue;
         const auto& r = e[k];
         const bool found = r["found"].get<bool>();
-        m << "| " << em[k]["model"].get<std::string>() << " | " << (found ? fmt("%.1f°", dnum(r["friction_angle_deg"])) : std::string("none"))
-          << " | " << (found ? fmt("%.1f kPa", dnum(r["cohesion_kPa"])) : std::string("none")) << " | "
-          << fmt("%.0f", dnum(r["draft_at_zero_friction_N"])) << " … " << fmt("%.0f N", dnum(r["draft_at_zero_cohesion_N"])) << " |\n";
+        m << "| " << em[k]["model"].get<std::string>() << " | " << (found ? fmt_or_na("%.1f°", dnum(r["friction_angle_deg"])) : std::string("none"))
+          << " | " << (found ? fmt_or_na("%.1f kPa", dnum(r["cohesion_kPa"])) : std::string("none")) << " | "
+          << fmt_or_na("%.0f", dnum(r["draft_at_zero_friction_N"])) << " … " << fmt_or_na("%.0f N", dnum(r["draft_at_zero_cohesion_N"])) << " |\n";
       }
-      m << "| this engine's shear tests | " << fmt("%.1f°", dnum(i["friction_angle_deg"])) << " | " << fmt("%.1f kPa", dnum(i["cohesion_kPa"]))
+      m << "| this engine's shear tests | " << fmt_or_na("%.1f°", dnum(i["friction_angle_deg"])) << " | " << fmt_or_na("%.1f kPa", dnum(i["cohesion_kPa"]))
         << " | |\n\nThis is a reading of the field number, not a calibration: nothing in the model is set from it.\n\n";
     }
     m << validation::earthmoving_formula_markdown() << "\n";
@@ -192,11 +192,11 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
   m << "| run | kind | particle d (mm) | bin width (m) | particles | bonds | draft (N) | trench width (mm) | ridge height (mm) | valid stations | wall (s) |\n";
   m << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& c : v["convergence"])
-    m << "| " << c["label"].get<std::string>() << " | " << c["kind"].get<std::string>() << " | " << fmt("%.1f", dnum(c["particle_diameter_mm"]))
-      << " | " << fmt("%.2f", dnum(c["bin_width_m"])) << " | " << fmt("%.0f", dnum(c["particles"])) << " | " << fmt("%.0f", dnum(c["bonds"]))
-      << " | " << fmt("%.0f", dnum(c["draft_force_N"])) << " ± " << fmt("%.0f", dnum(c["draft_force_std_N"])) << " | "
-      << fmt("%.1f", dnum(c["trench_width_mm"])) << " | " << fmt("%.1f", dnum(c["ridge_height_mm"])) << " | "
-      << fmt("%.0f", dnum(c["valid_stations"])) << " | " << fmt("%.0f", dnum(c["wall_seconds"])) << " |\n";
+    m << "| " << c["label"].get<std::string>() << " | " << c["kind"].get<std::string>() << " | " << fmt_or_na("%.1f", dnum(c["particle_diameter_mm"]))
+      << " | " << fmt_or_na("%.2f", dnum(c["bin_width_m"])) << " | " << fmt_or_na("%.0f", dnum(c["particles"])) << " | " << fmt_or_na("%.0f", dnum(c["bonds"]))
+      << " | " << fmt_or_na("%.0f", dnum(c["draft_force_N"])) << " ± " << fmt_or_na("%.0f", dnum(c["draft_force_std_N"])) << " | "
+      << fmt_or_na("%.1f", dnum(c["trench_width_mm"])) << " | " << fmt_or_na("%.1f", dnum(c["ridge_height_mm"])) << " | "
+      << fmt_or_na("%.0f", dnum(c["valid_stations"])) << " | " << fmt_or_na("%.0f", dnum(c["wall_seconds"])) << " |\n";
   m << "\n(± is the standard deviation of the draft along the data zone, not an uncertainty of the mean.)\n\n";
 
   m << "## What the evidence points to\n\n";
@@ -210,8 +210,8 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
         hi = std::max(hi, c["draft_force_N"].get<double>());
       }
     const double field = v["field"][0]["field"].get<double>();
-    m << "- Discretisation and walls: over the particle sizes and bin widths above the draft spans " << fmt("%.0f", lo) << "–"
-      << fmt("%.0f N", hi) << " (" << pct((hi - lo) / field) << " of the field value), against a miss of "
+    m << "- Discretisation and walls: over the particle sizes and bin widths above the draft spans " << fmt_or_na("%.0f", lo) << "–"
+      << fmt_or_na("%.0f N", hi) << " (" << pct((hi - lo) / field) << " of the field value), against a miss of "
       << pct((d0 - field) / field) << " for the main run"
       << (v.contains("field_bins") && v["field_bins"].size() > 1
               ? " (the mean of its bins); its bins alone span " + bins_span(v["field_bins"], field) +
@@ -220,9 +220,9 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
       << ".\n";
     for (const auto& c : v["convergence"])
       if (c["kind"].get<std::string>() == "evidence")
-        m << "- Evidence run '" << c["label"].get<std::string>() << "': draft " << fmt("%.0f N", dnum(c["draft_force_N"])) << " ("
-          << pct((dnum(c["draft_force_N"]) - field) / field) << "), trench width " << fmt("%.1f mm", dnum(c["trench_width_mm"]))
-          << ", ridge height " << fmt("%.1f mm", dnum(c["ridge_height_mm"])) << ", " << fmt("%.0f", dnum(c["valid_stations"]))
+        m << "- Evidence run '" << c["label"].get<std::string>() << "': draft " << fmt_or_na("%.0f N", dnum(c["draft_force_N"])) << " ("
+          << pct((dnum(c["draft_force_N"]) - field) / field) << "), trench width " << fmt_or_na("%.1f mm", dnum(c["trench_width_mm"]))
+          << ", ridge height " << fmt_or_na("%.1f mm", dnum(c["ridge_height_mm"])) << ", " << fmt_or_na("%.0f", dnum(c["valid_stations"]))
           << " valid stations.\n";
     {
       // no trench: which runs opened one, with and without bonds
@@ -252,8 +252,8 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
       const bool degenerate = dnum(em["3d"]["beta_deg"]) > 89.9;
       const char* k = degenerate ? "2d" : "3d";
       const double a = dnum(em[k]["draft_N"]);
-      m << "- The earthmoving equation with this engine's own c and φ gives " << fmt("%.0f N", a) << " (" << (degenerate ? "2D; the 3D minimum is degenerate, see above" : "3D")
-        << ") against the DEM's " << fmt("%.0f N", d0) << " and the field's " << fmt("%.0f N", field) << ": "
+      m << "- The earthmoving equation with this engine's own c and φ gives " << fmt_or_na("%.0f N", a) << " (" << (degenerate ? "2D; the 3D minimum is degenerate, see above" : "3D")
+        << ") against the DEM's " << fmt_or_na("%.0f N", d0) << " and the field's " << fmt_or_na("%.0f N", field) << ": "
         << (std::abs(a - d0) <= 0.25 * d0 ? "the DEM draft is consistent (within 25 %) with the strength of its own soil in the shear box"
                                           : "the DEM draft and the strength of its own soil in the shear box disagree by more than 25 %")
         << "; " << (std::abs(a - field) <= 0.1 * field ? "and that strength predicts the field draft within 10 %" : "that strength predicts the field draft " + pct((a - field) / field)) << ".\n";
@@ -261,22 +261,22 @@ std::string validation_report(const ojson& v, const std::vector<std::string>& fi
     if (em.contains("envelope_for_field_draft") && em["envelope_for_field_draft"].contains("2d") &&
         em["envelope_for_field_draft"]["2d"]["found"].get<bool>() && em.contains("inputs")) {
       const auto& e = em["envelope_for_field_draft"];
-      m << "- Through the same shear strength at " << fmt("%.0f kPa", dnum(e["sigma_ref_kPa"])) << " the field draft needs (2D equation) φ = "
-        << fmt("%.1f°", dnum(e["2d"]["friction_angle_deg"])) << " and c = " << fmt("%.1f kPa", dnum(e["2d"]["cohesion_kPa"]))
-        << "; this engine's soil has φ = " << fmt("%.1f°", dnum(em["inputs"]["friction_angle_deg"])) << " and c = "
-        << fmt("%.1f kPa", dnum(em["inputs"]["cohesion_kPa"]))
+      m << "- Through the same shear strength at " << fmt_or_na("%.0f kPa", dnum(e["sigma_ref_kPa"])) << " the field draft needs (2D equation) φ = "
+        << fmt_or_na("%.1f°", dnum(e["2d"]["friction_angle_deg"])) << " and c = " << fmt_or_na("%.1f kPa", dnum(e["2d"]["cohesion_kPa"]))
+        << "; this engine's soil has φ = " << fmt_or_na("%.1f°", dnum(em["inputs"]["friction_angle_deg"])) << " and c = "
+        << fmt_or_na("%.1f kPa", dnum(em["inputs"]["cohesion_kPa"]))
         << ". The lab targets fix one point of the envelope; its slope is not measured in the paper, and the DEM draft follows "
            "the cohesion. A target at a second normal stress (or the field soil's c and φ) is the data that would decide it.\n";
     }
     int lab_miss = 0;
     for (const auto& q : v["lab"]) lab_miss += q["within_bound"].get<bool>() ? 0 : 1;
-    m << "- Lab verifications outside " << fmt("%.0f %%", 100 * lb) << ": " << lab_miss << " of " << v["lab"].size()
+    m << "- Lab verifications outside " << fmt_or_na("%.0f %%", 100 * lb) << ": " << lab_miss << " of " << v["lab"].size()
       << (lab_miss ? " — the soil the trench uses does not reproduce all lab targets at its particle size, so a field miss cannot be blamed on the tool alone." : ".") << "\n";
   }
   m << "\n## Figures (the field trench run)\n\n";
   for (const auto& f : figures) m << "![" << f << "](" << f << ")\n\n";
-  m << "Bar (issue #6): every field quantity within " << fmt("%.0f %%", 100 * fb) << " and every lab verification within "
-    << fmt("%.0f %%", 100 * lb) << ": **" << (v["bar_met"].get<bool>() ? "met" : "missed") << "**.\n";
+  m << "Bar (issue #6): every field quantity within " << fmt_or_na("%.0f %%", 100 * fb) << " and every lab verification within "
+    << fmt_or_na("%.0f %%", 100 * lb) << ": **" << (v["bar_met"].get<bool>() ? "met" : "missed") << "**.\n";
   return m.str();
 }
 

@@ -28,7 +28,8 @@ inline std::string pct(double e) {
   return b;
 }
 // n/a for a number not measured (NaN) or infinite
-inline std::string fmt(const char* f, double v) { return std::isfinite(v) ? trench::text::fmt(f, v) : "n/a"; }
+// A printf conversion of v, or "n/a" where v is not finite (a quantity a run did not produce).
+inline std::string fmt_or_na(const char* f, double v) { return std::isfinite(v) ? trench::text::fmt(f, v) : "n/a"; }
 
 // The mean and the sample standard deviation of `x` (sd NaN below two values, mean NaN when empty;
 // a NaN in x makes both NaN).
@@ -83,7 +84,7 @@ inline std::string bins_span(const ojson& bins, double field) {
       hi = std::max(hi, b["draft_force_N"].get<double>());
     }
   if (!(lo <= hi)) return "n/a";
-  return fmt("%.0f", lo) + "–" + fmt("%.0f N", hi) + " (" + pct((hi - lo) / field) + " of the field value)";
+  return fmt_or_na("%.0f", lo) + "–" + fmt_or_na("%.0f N", hi) + " (" + pct((hi - lo) / field) + " of the field value)";
 }
 
 // The trench case as parsed, its includes expanded (what every trench run of the plan starts

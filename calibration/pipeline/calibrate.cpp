@@ -237,7 +237,7 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     for (const auto& f : p.screen_factors) {
       const dem::terms::ParamSpec* kr = rule_for(f.key);
       if (!kr->admits(f.low))
-        throw CaseError(path + ": [calibration.screen] factor " + f.name + " (" + f.key + "): low = " + fmt(f.low) + ", expected " +
+        throw CaseError(path + ": [calibration.screen] factor " + f.name + " (" + f.key + "): low = " + fmt10(f.low) + ", expected " +
                         kr->expected_text());
     }
     sr.finish();
@@ -286,7 +286,7 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
     if (p.test == "shear" && !p.envelope() && !in_base(normal_stress_kPa))
       r.fail("normal_stress_kPa", "one of the base case's normal_stress_kPa (" + p.base_case + ")");
     for (double s : p.envelope_kPa)
-      if (!in_base(s)) r.fail("envelope_kPa", "stresses each in the base case's normal_stress_kPa (" + fmt(s) + " is not; " + p.base_case + ")");
+      if (!in_base(s)) r.fail("envelope_kPa", "stresses each in the base case's normal_stress_kPa (" + fmt10(s) + " is not; " + p.base_case + ")");
   }
   const Eigen::MatrixXd D = plan_design(p);
   for (Eigen::Index i = 0; i < D.rows(); ++i) {
@@ -295,9 +295,9 @@ CalibrationPlan load_calibration_plan(const std::string& path) {
       const dem::terms::ParamSpec* kr = rule_for(p.factors[j].key);
       if (!kr->admits(v[j]))
         throw CaseError(path + ": [calibration] factor " + p.factors[j].name + " (" + p.factors[j].key + "): design point " +
-                        std::to_string(i + 1) + " sets " + fmt(v[j]) + ", expected " + kr->expected_text() +
+                        std::to_string(i + 1) + " sets " + fmt10(v[j]) + ", expected " + kr->expected_text() +
                         " (narrow the range: a CCD's axial points lie at +-" +
-                        fmt(calibration::rotatable_alpha(static_cast<int>(p.factors.size()))) + " half-ranges)");
+                        fmt10(calibration::rotatable_alpha(static_cast<int>(p.factors.size()))) + " half-ranges)");
     }
     check_case_text(point_case_text(p, v, "", p.base_seed + i), p.test, path + ": design point " + std::to_string(i + 1));
   }
@@ -382,17 +382,17 @@ std::string layers_fragment(const CalibrationPlan& plan, const ordered_json& sol
   for (const auto& s : solutions) {
     const std::string layer = s["layer"].get<std::string>();
     if (plan.envelope())
-      f << "\n[[soil_bin.layers]]   # shear strength envelope: c = " << fmt(s["verified_line"]["cohesion_kPa"].get<double>())
-        << " kPa, phi = " << fmt(s["verified_line"]["friction_angle_deg"].get<double>()) << " deg verified (worst miss "
-        << fmt(100 * s["verification_error"].get<double>()) << " %)\n";
+      f << "\n[[soil_bin.layers]]   # shear strength envelope: c = " << fmt10(s["verified_line"]["cohesion_kPa"].get<double>())
+        << " kPa, phi = " << fmt10(s["verified_line"]["friction_angle_deg"].get<double>()) << " deg verified (worst miss "
+        << fmt10(100 * s["verification_error"].get<double>()) << " %)\n";
     else
-      f << "\n[[soil_bin.layers]]   # " << plan.response << ": " << fmt(s["verified"].get<double>()) << " verified (target "
-        << fmt(s["target"].get<double>()) << ", " << fmt(100 * s["verification_error"].get<double>()) << " %)\n";
-    f << "name = \"" << layer << "\"\ntop = " << fmt(depth.at(layer).first) << "\nbottom = " << fmt(depth.at(layer).second) << "\n";
+      f << "\n[[soil_bin.layers]]   # " << plan.response << ": " << fmt10(s["verified"].get<double>()) << " verified (target "
+        << fmt10(s["target"].get<double>()) << ", " << fmt10(100 * s["verification_error"].get<double>()) << " %)\n";
+    f << "name = \"" << layer << "\"\ntop = " << fmt10(depth.at(layer).first) << "\nbottom = " << fmt10(depth.at(layer).second) << "\n";
     for (const auto& [ln, kv] : plan.layer_fixed)
       if (ln == layer)
-        for (const auto& [key, v] : kv) f << key << " = " << fmt(v) << "\n";
-    for (const auto& [key, v] : s["settings"].items()) f << key << " = " << fmt(v.get<double>()) << "\n";
+        for (const auto& [key, v] : kv) f << key << " = " << fmt10(v) << "\n";
+    for (const auto& [key, v] : s["settings"].items()) f << key << " = " << fmt10(v.get<double>()) << "\n";
   }
   return f.str();
 }

@@ -23,7 +23,7 @@ std::string report_md(const Context& c, const ordered_json& j, const std::string
      << "Plan `" << plan.path << "`, base case `" << plan.base_case << "`, " << plan.design << " design, "
      << j["runs"].get<long long>() << " DEM runs (" << j["runs_cached"].get<long long>() << " from the cache), quadratic fit in coded units.\n\n"
      << "| factor | key | low | high |\n|---|---|---|---|\n";
-  for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt(f.low) << " | " << fmt(f.high) << " |\n";
+  for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt10(f.low) << " | " << fmt10(f.high) << " |\n";
   md << "\nEach design point is run " << R << " time(s), each verification " << RV << " time(s). Replicate r (from 0) of design run i "
      << "has the seed " << plan.base_seed << " + i + 10000 r (the replicates, and the centre points, are new packings); of "
      << "the verification of target t the seed " << plan.base_seed << " + 1000 + t + 10000 r. The fit uses every run; a "
@@ -34,23 +34,23 @@ std::string report_md(const Context& c, const ordered_json& j, const std::string
        << "| layer | fixed values |\n|---|---|\n";
     for (const auto& [ln, kv] : plan.layer_fixed) {
       std::string st;
-      for (const auto& [key, v] : kv) st += (st.empty() ? "" : ", ") + key + " = " + fmt(v);
+      for (const auto& [key, v] : kv) st += (st.empty() ? "" : ", ") + key + " = " + fmt10(v);
       md << "| " << ln << " | " << st << " |\n";
     }
   }
   md << screen_md;
   if (plan.screen) md << "\n## Response surface\n";
-  md << "\nFit: R² " << fmt(fit.r2) << ", adjusted " << fmt(fit.adj_r2) << ", predicted " << fmt(fit.pred_r2) << ", model p "
-     << fmt(fit.model_p);
-  if (fit.lack_of_fit) md << ", lack of fit p " << fmt(fit.lack_of_fit->p);
-  md << "; responses " << fmt(y.minCoeff()) << " to " << fmt(y.maxCoeff()) << ".\n\n"
+  md << "\nFit: R² " << fmt10(fit.r2) << ", adjusted " << fmt10(fit.adj_r2) << ", predicted " << fmt10(fit.pred_r2) << ", model p "
+     << fmt10(fit.model_p);
+  if (fit.lack_of_fit) md << ", lack of fit p " << fmt10(fit.lack_of_fit->p);
+  md << "; responses " << fmt10(y.minCoeff()) << " to " << fmt10(y.maxCoeff()) << ".\n\n"
      << "| layer | target | reachable in the box | settings | predicted | DEM verification | error |\n|---|---|---|---|---|---|---|\n";
   for (const auto& s : j["solutions"]) {
     const std::string st = settings_text(s["settings"]);
-    md << "| " << s["layer"].get<std::string>() << " | " << fmt(s["target"]) << " | " << (s["reachable_in_box"].get<bool>() ? "yes" : "no")
-       << " | " << st << " | " << fmt(s["predicted"]) << " | " << fmt(s["verified"])
-       << (s["verified_sd"].is_number() ? " ± " + fmt(s["verified_sd"].get<double>()) + " (sd of " + std::to_string(s["verified_runs"].size()) + ")" : "") << " | "
-       << fmt(100 * s["verification_error"].get<double>()) << " % |\n";
+    md << "| " << s["layer"].get<std::string>() << " | " << fmt10(s["target"]) << " | " << (s["reachable_in_box"].get<bool>() ? "yes" : "no")
+       << " | " << st << " | " << fmt10(s["predicted"]) << " | " << fmt10(s["verified"])
+       << (s["verified_sd"].is_number() ? " ± " + fmt10(s["verified_sd"].get<double>()) + " (sd of " + std::to_string(s["verified_runs"].size()) + ")" : "") << " | "
+       << fmt10(100 * s["verification_error"].get<double>()) << " % |\n";
   }
   auto not_finished_note = [&](const ordered_json& sols, const char* route) {
     for (const auto& x : sols)
@@ -69,11 +69,11 @@ std::string report_md(const Context& c, const ordered_json& j, const std::string
       auto row = [&](const std::string& step, const ordered_json& st, const std::string& solved_for) {
         const std::string set = settings_text(st["settings"]);
         md << "| " << x["layer"].get<std::string>() << " | " << step << " | " << solved_for << " | "
-           << (st.contains("rule") ? st["rule"].get<std::string>() : std::string("the target")) << " | " << set << " | " << fmt(st["verified"])
-           << " | " << fmt(100 * st["verification_error"].get<double>()) << " % |\n";
+           << (st.contains("rule") ? st["rule"].get<std::string>() : std::string("the target")) << " | " << set << " | " << fmt10(st["verified"])
+           << " | " << fmt10(100 * st["verification_error"].get<double>()) << " % |\n";
       };
-      row("0 (response surface)", x["unrefined"], fmt(x["target"]));
-      for (const auto& st : x["refinement"]) row(std::to_string(st["step"].get<int>()), st, fmt(st["model_target"]));
+      row("0 (response surface)", x["unrefined"], fmt10(x["target"]));
+      for (const auto& st : x["refinement"]) row(std::to_string(st["step"].get<int>()), st, fmt10(st["model_target"]));
       for (const auto& st : x["refinement"])
         for (const auto& nf : st["runs_not_finished"])
           md << "\nNot finished, left out of refinement step " << st["step"].get<int>() << " of " << x["layer"].get<std::string>() << ": `"
@@ -90,36 +90,36 @@ std::string report_md(const Context& c, const ordered_json& j, const std::string
           "| layer | fit solved for | rule | settings | confirmation (mean ± sd) | error |\n|---|---|---|---|---|---|\n";
     for (const auto& x : j["solutions"]) {
       const auto& c = x["confirmation"];
-      md << "| " << x["layer"].get<std::string>() << " | " << fmt(c["model_target"]) << " | " << c["rule"].get<std::string>() << " | " << settings_text(c["settings"])
-         << " | " << fmt(c["verified"])
-         << (c["verified_sd"].is_number() ? " ± " + fmt(c["verified_sd"].get<double>()) : std::string()) << " (" << c["verified_runs"].size()
-         << " runs) | " << fmt(100 * c["verification_error"].get<double>()) << " % |\n";
+      md << "| " << x["layer"].get<std::string>() << " | " << fmt10(c["model_target"]) << " | " << c["rule"].get<std::string>() << " | " << settings_text(c["settings"])
+         << " | " << fmt10(c["verified"])
+         << (c["verified_sd"].is_number() ? " ± " + fmt10(c["verified_sd"].get<double>()) : std::string()) << " (" << c["verified_runs"].size()
+         << " runs) | " << fmt10(100 * c["verification_error"].get<double>()) << " % |\n";
       for (const auto& nf : c["runs_not_finished"])
         md << "\nNot finished, left out of the confirmation of " << x["layer"].get<std::string>() << ": `" << nf["run_dir"].get<std::string>()
            << "`: " << nf["error"].get<std::string>() << "\n";
     }
   }
   not_finished_note(j["solutions"], "response surface's");
-  md << "\nWorst verification error " << fmt(100 * worst) << " % (bar 3 %: " << (worst <= 0.03 ? "met" : "missed") << ").\n";
+  md << "\nWorst verification error " << fmt10(100 * worst) << " % (bar 3 %: " << (worst <= 0.03 ? "met" : "missed") << ").\n";
   if (plan.direct) {
     md << "\n## The direct route: BOBYQA on the DEM response\n\n"
        << direct.at("optimiser").get<std::string>() << "; objective " << direct.at("objective").get<std::string>() << ", each evaluation the mean of "
        << plan.direct_replicates << " DEM run(s), at most " << plan.direct_max_evaluations << " evaluations per target, stop at "
-       << fmt(100 * plan.direct_tolerance) << " %. Every evaluation is in `direct.csv`.\n\n"
+       << fmt10(100 * plan.direct_tolerance) << " %. Every evaluation is in `direct.csv`.\n\n"
        << "| layer | target | evaluations | DEM runs | stop | settings | best mean | DEM verification | error |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : direct.at("solutions")) {
       const std::string st = settings_text(s["settings"]);
-      md << "| " << s["layer"].get<std::string>() << " | " << fmt(s["target"]) << " | " << s["evaluations"].get<long long>() << " | "
-         << s["dem_runs"].get<long long>() << " | " << s["stop"].get<std::string>() << " | " << st << " | " << fmt(s["best_mean"]) << " | "
-         << fmt(s["verified"])
-         << (s["verified_sd"].is_number() ? " ± " + fmt(s["verified_sd"].get<double>()) + " (sd of " + std::to_string(s["verified_runs"].size()) + ")" : "")
-         << " | " << fmt(100 * s["verification_error"].get<double>()) << " % |\n";
+      md << "| " << s["layer"].get<std::string>() << " | " << fmt10(s["target"]) << " | " << s["evaluations"].get<long long>() << " | "
+         << s["dem_runs"].get<long long>() << " | " << s["stop"].get<std::string>() << " | " << st << " | " << fmt10(s["best_mean"]) << " | "
+         << fmt10(s["verified"])
+         << (s["verified_sd"].is_number() ? " ± " + fmt10(s["verified_sd"].get<double>()) + " (sd of " + std::to_string(s["verified_runs"].size()) + ")" : "")
+         << " | " << fmt10(100 * s["verification_error"].get<double>()) << " % |\n";
     }
     not_finished_note(direct.at("solutions"), "direct route's");
     md << "\n## The two routes\n\n| route | DEM runs | worst verification error | bar 3 % |\n|---|---|---|---|\n";
     for (const auto& r : j["routes"])
       md << "| " << r["route"].get<std::string>() << " | " << r["dem_runs"].get<long long>() << " | "
-         << fmt(100 * r["worst_verification_error"].get<double>()) << " % | " << (r["bar_met"].get<bool>() ? "met" : "missed") << " |\n";
+         << fmt10(100 * r["worst_verification_error"].get<double>()) << " % | " << (r["bar_met"].get<bool>() ? "met" : "missed") << " |\n";
   }
   return md.str();
 }

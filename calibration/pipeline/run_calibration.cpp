@@ -63,11 +63,11 @@ Design run_design(const Context& c, const fs::path& out_dir) {
   for (int r = 0; r < R; ++r)
     for (int i = 0; i < n; ++i) {
       csv << i + 1 << "," << r + 1;
-      for (int j = 0; j < k; ++j) csv << "," << fmt(D(i, j));
-      for (double v : natural_of(plan, D.row(i).transpose())) csv << "," << fmt(v);
+      for (int j = 0; j < k; ++j) csv << "," << fmt10(D(i, j));
+      for (double v : natural_of(plan, D.row(i).transpose())) csv << "," << fmt10(v);
       const auto& rr = d.res[static_cast<std::size_t>(r * n + i)];
-      for (std::size_t m = 0; m < M; ++m) csv << "," << fmt(d.Y(r * n + i, static_cast<Eigen::Index>(m)));
-      csv << "," << (rr.cached ? 1 : 0) << "," << fmt(rr.wall_seconds) << "," << rr.run_dir << "\n";
+      for (std::size_t m = 0; m < M; ++m) csv << "," << fmt10(d.Y(r * n + i, static_cast<Eigen::Index>(m)));
+      csv << "," << (rr.cached ? 1 : 0) << "," << fmt10(rr.wall_seconds) << "," << rr.run_dir << "\n";
     }
   write_file_atomic(out_dir / "design.csv", csv.str());
   return d;
@@ -270,9 +270,9 @@ std::string parameters_toml(const Context& c, const Solutions& s, long long refi
     const auto& sol = s.sol[t];
     const double err = sol["verification_error"].get<double>();
     worst = std::max(worst, std::abs(err));
-    params << "\n[layers." << plan.targets[t].layer << "]   # target " << plan.response << " = " << fmt(plan.targets[t].value) << ", DEM "
-           << fmt(sol["verified"].get<double>()) << " (" << fmt(100 * err) << " %)\n";
-    for (const auto& [key, val] : sol["settings"].items()) params << key << " = " << fmt(val.get<double>()) << "\n";
+    params << "\n[layers." << plan.targets[t].layer << "]   # target " << plan.response << " = " << fmt10(plan.targets[t].value) << ", DEM "
+           << fmt10(sol["verified"].get<double>()) << " (" << fmt10(100 * err) << " %)\n";
+    for (const auto& [key, val] : sol["settings"].items()) params << key << " = " << fmt10(val.get<double>()) << "\n";
   }
   return params.str();
 }
@@ -299,8 +299,8 @@ Direct run_direct(const Context& c, const fs::path& out_dir) {
       means.push_back(m);
       const double rel = (m - tg.value) / tg.value;
       dcsv << tg.layer << "," << e + 1;
-      for (double v : natural_of(plan, x)) dcsv << "," << fmt(v);
-      dcsv << "," << fmt(m) << "," << fmt(rel) << "\n";
+      for (double v : natural_of(plan, x)) dcsv << "," << fmt10(v);
+      dcsv << "," << fmt10(m) << "," << fmt10(rel) << "\n";
       ++e;
       out.runs += Rd;
       return rel * rel;

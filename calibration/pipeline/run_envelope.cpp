@@ -95,7 +95,7 @@ void add_verification(const CalibrationPlan& plan, const CalibrationTarget& tg, 
 
 std::string list_text(const ordered_json& a, double scale = 1.0) {
   std::string s;
-  for (const auto& x : a) s += (s.empty() ? "" : " / ") + fmt(scale * x.get<double>());
+  for (const auto& x : a) s += (s.empty() ? "" : " / ") + fmt10(scale * x.get<double>());
   return s;
 }
 
@@ -106,37 +106,37 @@ std::string report(const CalibrationPlan& plan, const ordered_json& j, const std
      << j["runs"].get<long long>() << " DEM runs (" << j["runs_cached"].get<long long>() << " from the cache); every run shears "
      << "the specimen at each normal stress of " << list_text(j["envelope_kPa"]) << " kPa, and each stress has its own "
      << "quadratic fit in coded units.\n\n| factor | key | low | high |\n|---|---|---|---|\n";
-  for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt(f.low) << " | " << fmt(f.high) << " |\n";
+  for (const auto& f : plan.factors) md << "| " << f.name << " | `" << f.key << "` | " << fmt10(f.low) << " | " << fmt10(f.high) << " |\n";
   md << "\n| normal stress (kPa) | R² | adjusted | predicted | lack of fit p | strengths (kPa) |\n|---|---|---|---|---|---|\n";
   for (std::size_t m = 0; m < fits.size(); ++m) {
     const auto& f = fits[m];
-    md << "| " << plan.envelope_keys[m] << " | " << fmt(f.r2) << " | " << fmt(f.adj_r2) << " | " << fmt(f.pred_r2) << " | "
-       << (f.lack_of_fit ? fmt(f.lack_of_fit->p) : std::string("-")) << " | "
-       << fmt(j["design_range"][m][0].get<double>()) << " to " << fmt(j["design_range"][m][1].get<double>()) << " |\n";
+    md << "| " << plan.envelope_keys[m] << " | " << fmt10(f.r2) << " | " << fmt10(f.adj_r2) << " | " << fmt10(f.pred_r2) << " | "
+       << (f.lack_of_fit ? fmt10(f.lack_of_fit->p) : std::string("-")) << " | "
+       << fmt10(j["design_range"][m][0].get<double>()) << " to " << fmt10(j["design_range"][m][1].get<double>()) << " |\n";
   }
   md << "\nEach layer's solution minimises the sum over the stresses of ((fit - target) / target)² in the coded box "
      << "(`calibration/envelope_solve.hpp`) and is verified by the mean of " << plan.verify_replicates << " fresh DEM run(s) "
      << "(seeds " << plan.base_seed << " + 1000 + t + 10000 r). The bar: every stress within "
-     << fmt(100 * j["bar"].get<double>()) << " % of the target line.\n\n"
+     << fmt10(100 * j["bar"].get<double>()) << " % of the target line.\n\n"
      << "| layer | target c, φ | settings | fit's miss (RMS) | stress (kPa) | target (kPa) | predicted | DEM | error |\n"
         "|---|---|---|---|---|---|---|---|---|\n";
   auto rows = [&](const ordered_json& s, bool direct) {
     const auto& t = s["target"];
     std::string cphi;
-    if (t.contains("cohesion_kPa")) cphi = fmt(t["cohesion_kPa"].get<double>()) + " kPa, " + fmt(t["friction_angle_deg"].get<double>()) + "°";
-    else cphi = "points (line " + fmt(t["line_through_the_points"]["cohesion_kPa"].get<double>()) + " kPa, " +
-                fmt(t["line_through_the_points"]["friction_angle_deg"].get<double>()) + "°)";
+    if (t.contains("cohesion_kPa")) cphi = fmt10(t["cohesion_kPa"].get<double>()) + " kPa, " + fmt10(t["friction_angle_deg"].get<double>()) + "°";
+    else cphi = "points (line " + fmt10(t["line_through_the_points"]["cohesion_kPa"].get<double>()) + " kPa, " +
+                fmt10(t["line_through_the_points"]["friction_angle_deg"].get<double>()) + "°)";
     for (std::size_t m = 0; m < plan.envelope_kPa.size(); ++m) {
       const bool first = m == 0;
       md << "| " << (first ? s["layer"].get<std::string>() : "") << " | " << (first ? cphi : "") << " | "
          << (first ? settings_text(s["settings"]) : "") << " | "
-         << (first ? (direct ? std::string("(direct)") : fmt(100 * std::sqrt(s["fit_objective"].get<double>() / plan.envelope_kPa.size())) + " %")
+         << (first ? (direct ? std::string("(direct)") : fmt10(100 * std::sqrt(s["fit_objective"].get<double>() / plan.envelope_kPa.size())) + " %")
                    : std::string())
-         << " | " << plan.envelope_keys[m] << " | " << fmt(t["shear_strength_kPa"][m].get<double>()) << " | "
-         << (direct ? fmt(s["best_mean"][m].get<double>()) + " (best mean)" : fmt(s["predicted"][m].get<double>())) << " | "
-         << fmt(s["verified"][m].get<double>())
-         << (s["verified_sd"].is_array() ? " ± " + fmt(s["verified_sd"][m].get<double>()) : std::string()) << " | "
-         << fmt(100 * s["verification_errors"][m].get<double>()) << " % |\n";
+         << " | " << plan.envelope_keys[m] << " | " << fmt10(t["shear_strength_kPa"][m].get<double>()) << " | "
+         << (direct ? fmt10(s["best_mean"][m].get<double>()) + " (best mean)" : fmt10(s["predicted"][m].get<double>())) << " | "
+         << fmt10(s["verified"][m].get<double>())
+         << (s["verified_sd"].is_array() ? " ± " + fmt10(s["verified_sd"][m].get<double>()) : std::string()) << " | "
+         << fmt10(100 * s["verification_errors"][m].get<double>()) << " % |\n";
     }
   };
   for (const auto& s : j["solutions"]) rows(s, false);
@@ -148,9 +148,9 @@ std::string report(const CalibrationPlan& plan, const ordered_json& j, const std
                                                        : ordered_json{{"c", t["line_through_the_points"]["cohesion_kPa"]},
                                                                       {"p", t["line_through_the_points"]["friction_angle_deg"]}};
     const double w = s["verification_error"].get<double>();
-    md << "| " << s["layer"].get<std::string>() << " | " << route << " | " << fmt(tl["c"].get<double>()) << " | " << fmt(tl["p"].get<double>())
-       << " | " << fmt(s["verified_line"]["cohesion_kPa"].get<double>()) << " | " << fmt(s["verified_line"]["friction_angle_deg"].get<double>())
-       << " | " << fmt(s["verified_line"]["r2"].get<double>()) << " | " << fmt(100 * w) << " % | "
+    md << "| " << s["layer"].get<std::string>() << " | " << route << " | " << fmt10(tl["c"].get<double>()) << " | " << fmt10(tl["p"].get<double>())
+       << " | " << fmt10(s["verified_line"]["cohesion_kPa"].get<double>()) << " | " << fmt10(s["verified_line"]["friction_angle_deg"].get<double>())
+       << " | " << fmt10(s["verified_line"]["r2"].get<double>()) << " | " << fmt10(100 * w) << " % | "
        << (w <= j["bar"].get<double>() ? "met" : "missed") << " |\n";
   };
   for (const auto& s : j["solutions"]) line_row(s, "response surface");
@@ -171,7 +171,7 @@ std::string report(const CalibrationPlan& plan, const ordered_json& j, const std
     const auto& d = j["direct"];
     md << "\n## The direct route\n\n" << d["optimiser"].get<std::string>() << "; objective " << d["objective"].get<std::string>()
        << ", each evaluation the mean of " << plan.direct_replicates << " DEM run(s), at most " << plan.direct_max_evaluations
-       << " evaluations per layer, stop at an RMS miss of " << fmt(100 * plan.direct_tolerance) << " %. Every evaluation is in `direct.csv`.\n\n"
+       << " evaluations per layer, stop at an RMS miss of " << fmt10(100 * plan.direct_tolerance) << " %. Every evaluation is in `direct.csv`.\n\n"
        << "| layer | target c, φ | settings | evaluations | stop | stress (kPa) | target (kPa) | best mean | DEM | error |\n"
           "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& s : d["solutions"]) {
@@ -179,15 +179,15 @@ std::string report(const CalibrationPlan& plan, const ordered_json& j, const std
         const bool first = m == 0;
         md << "| " << (first ? s["layer"].get<std::string>() : "") << " | | " << (first ? settings_text(s["settings"]) : "") << " | "
            << (first ? std::to_string(s["evaluations"].get<long long>()) : "") << " | " << (first ? s["stop"].get<std::string>() : "") << " | "
-           << plan.envelope_keys[m] << " | " << fmt(s["target"]["shear_strength_kPa"][m].get<double>()) << " | "
-           << fmt(s["best_mean"][m].get<double>()) << " | " << fmt(s["verified"][m].get<double>()) << " | "
-           << fmt(100 * s["verification_errors"][m].get<double>()) << " % |\n";
+           << plan.envelope_keys[m] << " | " << fmt10(s["target"]["shear_strength_kPa"][m].get<double>()) << " | "
+           << fmt10(s["best_mean"][m].get<double>()) << " | " << fmt10(s["verified"][m].get<double>()) << " | "
+           << fmt10(100 * s["verification_errors"][m].get<double>()) << " % |\n";
       }
     }
-    md << "\n| route | DEM runs | worst verification error | bar " << fmt(100 * j["bar"].get<double>()) << " % |\n|---|---|---|---|\n";
+    md << "\n| route | DEM runs | worst verification error | bar " << fmt10(100 * j["bar"].get<double>()) << " % |\n|---|---|---|---|\n";
     for (const auto& r : j["routes"])
       md << "| " << r["route"].get<std::string>() << " | " << r["dem_runs"].get<long long>() << " | "
-         << fmt(100 * r["worst_verification_error"].get<double>()) << " % | " << (r["bar_met"].get<bool>() ? "met" : "missed") << " |\n";
+         << fmt10(100 * r["worst_verification_error"].get<double>()) << " % | " << (r["bar_met"].get<bool>() ? "met" : "missed") << " |\n";
   }
   return md.str();
 }
@@ -276,9 +276,9 @@ ordered_json run_envelope_calibration(const CalibrationPlan& plan, const fs::pat
         for (std::size_t m = 0; m < M; ++m) f += std::pow((mean[m] - tg.envelope[m]) / tg.envelope[m], 2) / static_cast<double>(M);
         means.push_back(mean);
         dcsv << tg.layer << "," << e + 1;
-        for (double v : natural_of(plan, x)) dcsv << "," << fmt(v);
-        for (double v : mean) dcsv << "," << fmt(v);
-        dcsv << "," << fmt(std::sqrt(f)) << "\n";
+        for (double v : natural_of(plan, x)) dcsv << "," << fmt10(v);
+        for (double v : mean) dcsv << "," << fmt10(v);
+        dcsv << "," << fmt10(std::sqrt(f)) << "\n";
         ++e;
         direct_runs += Rd;
         return f;
@@ -354,10 +354,10 @@ ordered_json run_envelope_calibration(const CalibrationPlan& plan, const fs::pat
          << "# (" << plan.design << ", " << c.n * c.R << " DEM runs + " << verify_runs << " verification runs, normal stresses "
          << list_text(j["envelope_kPa"]) << " kPa). Values of the calibrated [lab.soil] keys; the others are the base case's.\n";
   for (const auto& s : sol) {
-    params << "\n[layers." << s["layer"].get<std::string>() << "]   # DEM c = " << fmt(s["verified_line"]["cohesion_kPa"].get<double>())
-           << " kPa, phi = " << fmt(s["verified_line"]["friction_angle_deg"].get<double>()) << " deg; worst miss "
-           << fmt(100 * s["verification_error"].get<double>()) << " %\n";
-    for (const auto& [key, val] : s["settings"].items()) params << key << " = " << fmt(val.get<double>()) << "\n";
+    params << "\n[layers." << s["layer"].get<std::string>() << "]   # DEM c = " << fmt10(s["verified_line"]["cohesion_kPa"].get<double>())
+           << " kPa, phi = " << fmt10(s["verified_line"]["friction_angle_deg"].get<double>()) << " deg; worst miss "
+           << fmt10(100 * s["verification_error"].get<double>()) << " %\n";
+    for (const auto& [key, val] : s["settings"].items()) params << key << " = " << fmt10(val.get<double>()) << "\n";
   }
   calibration::write_json_atomic(out_dir, "calibration.json", j);
   write_file_atomic(out_dir / "parameters.toml", params.str());

@@ -13,7 +13,8 @@
 
 namespace trench::calibration_pipeline::detail {
 
-inline std::string fmt(double v) { return trench::text::fmt(v, 10); }
+// A number with 10 significant digits, as the calibration reports print them.
+inline std::string fmt10(double v) { return trench::text::fmt(v, 10); }
 
 // {key: natural value} of the plan's factors, in their order.
 inline nlohmann::ordered_json settings_json(const CalibrationPlan& plan, const std::vector<double>& v) {
@@ -25,7 +26,7 @@ inline nlohmann::ordered_json settings_json(const CalibrationPlan& plan, const s
 // "key = value, ..." of a settings object, for the report's tables.
 inline std::string settings_text(const nlohmann::ordered_json& settings) {
   std::string st;
-  for (const auto& [key, val] : settings.items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt(val.get<double>());
+  for (const auto& [key, val] : settings.items()) st += (st.empty() ? "" : ", ") + key + " = " + fmt10(val.get<double>());
   return st;
 }
 

@@ -15,12 +15,12 @@ TEST_CASE("interaction_json writes the writer's keys always and any other only o
                                 {"surface_energy", p.surface_energy}});   // the bond is off: no bond object
 
   p.rolling_damping = 0.7;                                   // a key no writer lists
-  p.normal_model = dem::NormalModel::LinearSpringDashpot;    // a choice, by its name
+  p.rolling_model = dem::RollingModel::ElasticPlastic;       // a choice, by its name
   const nlohmann::json more = trench::interaction_json(p, {kAlways, true});
   CHECK(more["rolling_damping"] == 0.7);
-  CHECK(more["normal_model"] == "linear_spring_dashpot");
+  CHECK(more["rolling_model"] == "elastic_plastic");
   CHECK(more.contains("surface_energy_J_m2"));   // with units
-  CHECK(!more.contains("rolling_model"));        // at its default and not listed
+  CHECK(!more.contains("normal_model"));         // at its default and not listed
 
   dem::InteractionParams ref = p;                // compared with a reference instead of the defaults
   CHECK(!trench::interaction_json(p, {kAlways, false}, &ref).contains("rolling_damping"));
