@@ -10,6 +10,7 @@
 
 #include "dem/bonds.hpp"
 #include "lab/aor.hpp"   // check_size
+#include "lab/specimen.hpp"
 
 namespace lab {
 
@@ -60,7 +61,21 @@ void ShearSpec::validate() const {
 }
 
 namespace {
-enum WallId { Plate = 0, Lower = 1, Upper = 2, Platen = 3 };
+enum WallId { Plate = kPlate, Lower = kLowerRing, Upper = kUpperRing, Platen = kPlaten };
+}
+
+BoxSpecimenSpec box_specimen_of(const ShearSpec& spec) {
+  BoxSpecimenSpec b;
+  b.box_diameter = spec.box_diameter;
+  b.ring_height = spec.ring_height;
+  b.specimen_height = spec.specimen_height;
+  b.servo_gain = spec.servo_gain;
+  b.servo_max_speed = spec.servo_max_speed;
+  b.consolidation_time = spec.consolidation_time;
+  b.consolidation_tolerance = spec.consolidation_tolerance;
+  b.relax_time = spec.relax_time;
+  b.bonds = spec.bonds;
+  return b;
 }
 
 ShearRun run_shear_one(const ShearSpec& spec, double target, dem::Simulation& sim, const ShearProgressFn& progress) {
@@ -69,123 +84,16 @@ ShearRun run_shear_one(const ShearSpec& spec, double target, dem::Simulation& si
   ShearRun run;
   run.target = target;
   run.inertial_number = spec.inertial_number(target);
-  const LabSoil& soil = spec.soil;
-  LabSetup su = setup_lab(soil, sim, spec.bonds && soil.layer.soil_soil.bond.enabled);
-  const double R = 0.5 * spec.box_diameter, h = spec.ring_height;
-  const double hs = spec.specimen_height > 0 ? spec.specimen_height : 1.8 * h;
-  const double area = std::numbers::pi * R * R;
-  const double dmax = soil.max_diameter();
-
-  auto plane = [&](const char* name, Vec3 p, Vec3 n) {
-    dem::Wall w;
-    w.name = name;
-    w.type = dem::WallType::Plane;
-    w.material = su.steel;
-    w.point = p;
-    w.normal = n;
-    sim.walls.push_back(w);
-  };
-  auto ring = [&](const char* name, double z0) {
-    dem::Wall w;
-    w.name = name;
-    w.type = dem::WallType::Cylinder;
-    w.material = su.steel;
-    w.base = Vec3(0, 0, z0);
-    w.axis = Vec3::UnitZ();
-    w.radius = R;
-    w.height = h;
-    sim.walls.push_back(w);
-  };
-  plane("bottom_plate", Vec3::Zero(), Vec3::UnitZ());
-  ring("lower_ring", 0.0);
-  ring("upper_ring", h);
-
-  // fill to above the specimen height (trimmed after settling)
-  LabRng rng(soil.seed);
-  const double fill = hs + 2 * dmax;
-  install_lab_interactions(soil, su, sim, true);
-  fill_cylinder(soil, su, sim, 0, 0, R, 0.0, particles_for(soil, R, fill), rng);
-  double top = 0;
-  for (std::size_t i = 0; i < sim.particles.size(); ++i) top = std::max(top, sim.particles.x[i].z() + sim.particles.radius[i]);
-  plane("platen", Vec3(0, 0, top + dmax), -Vec3::UnitZ());
-  const double fall = std::sqrt(2 * top / std::max(1e-9, -soil.gravity.z()));
   ProgressHook ph;
   if (progress) ph = [&](const std::string& st, double t, long long s) { progress({st, target, t, 0.0, s}); };
-  std::unique_ptr<dem::BondModel> bonds;
-  if (spec.bonds && soil.layer.soil_soil.bond.enabled) bonds = std::make_unique<dem::BondModel>(sim, soil.seed);
-  sim.initialize();
-  const double thr = soil.ke_threshold();
-  SettleResult r1 = settle(sim, "fill", 1.2 * fall, thr, soil.max_stage_steps, soil.check_every, {}, ph);
-  run.steps += r1.steps;
-
-  // trim at the specimen height, platen onto the specimen, full parameters
-  std::vector<char> drop(sim.particles.size(), 0);
-  double ztop = 0;
-  for (std::size_t i = 0; i < sim.particles.size(); ++i) {
-    const Vec3& x = sim.particles.x[i];
-    drop[i] = (x.z() > hs - sim.particles.radius[i] || std::hypot(x.x(), x.y()) > R) ? 1 : 0;
-    if (!drop[i]) ztop = std::max(ztop, x.z() + sim.particles.radius[i]);
-  }
-  remove_particles(sim, drop);
-  {
-    dem::Simulation::State st = sim.capture();
-    st.wall_point[Platen] = Vec3(0, 0, ztop + 0.05 * soil.mean_diameter());
-    st.wall_shift[Platen] = Vec3::Zero();
-    sim.walls[Platen].point = st.wall_point[Platen];
-    sim.restore(std::move(st));
-  }
-  install_lab_interactions(soil, su, sim, false);
-
-  // servo: the platen's velocity from the last step's force
-  const double vref = spec.servo_gain * soil.mean_diameter() / su.time_step.rayleigh;
-  double sigma_now = 0;
-  auto servo = [&](dem::Simulation& s) {
-    sigma_now = s.wall_force(Platen).z() / area;
-    const double e = (sigma_now - target) / target;
-    const double v = std::clamp(vref * e, -spec.servo_max_speed, spec.servo_max_speed);
-    s.walls[Platen].velocity = Vec3(0, 0, v);
-  };
-
-  // consolidation under the servo
-  {
-    double acc = 0;
-    int n = 0;
-    long long s = 0;
-    const double t0 = sim.time;
-    for (;;) {
-      servo(sim);
-      sim.step();
-      ++s;
-      acc += sim.wall_force(Platen).z() / area;
-      ++n;
-      if (s % soil.check_every == 0) {
-        const double mean = acc / n;
-        acc = 0;
-        n = 0;
-        if (progress) progress({"consolidate", target, sim.time, 0.0, s});
-        if (!std::isfinite(mean)) throw LabError("lab shear: the platen force is not finite (unstable; reduce dt)");
-        if (sim.time - t0 >= spec.consolidation_time && std::abs(mean / target - 1) < spec.consolidation_tolerance) break;
-        if (s >= soil.max_stage_steps) {
-          std::ostringstream os;
-          os << "lab shear: the specimen did not consolidate to " << target / 1e3 << " kPa within " << s
-             << " steps (mean normal stress " << mean / 1e3 << " kPa); raise servo_gain or max_stage_steps";
-          throw LabError(os.str());
-        }
-      }
-    }
-    run.steps_consolidation = s;
-    run.steps += s;
-  }
-  if (bonds) {
-    run.bonds_formed = bonds->form_bonds();
-    const double t0 = sim.time;
-    while (sim.time - t0 < spec.relax_time) {
-      servo(sim);
-      sim.step();
-      ++run.steps;
-    }
-  }
-  run.specimen_height = sim.walls[Platen].point.z();
+  BoxSpecimen sp = prepare_box_specimen(spec.soil, box_specimen_of(spec), target, sim, "lab shear", ph);
+  const double R = sp.radius, h = sp.ring_height, area = sp.area;
+  std::unique_ptr<dem::BondModel>& bonds = sp.bonds;
+  run.bonds_formed = sp.bonds_formed;
+  run.steps = sp.steps;
+  run.steps_consolidation = sp.steps_consolidation;
+  auto servo = [&](dem::Simulation& s) { sp.servo(s); };
+  run.specimen_height = sp.platen_z;
 
   // shear: lower ring and bottom plate along +x
   const double dmax_disp = spec.max_displacement > 0 ? spec.max_displacement : 0.1 * spec.box_diameter;

@@ -1,5 +1,6 @@
 #pragma once
-// Direct shear test (Hao et al. 2025, Section 2.3.2): a round shear box of two steel rings
+// Direct shear test (Hao et al. 2025, Section 2.3.2). The specimen is prepared by
+// lab/specimen.hpp (shared with the direct tension test, lab/tension.hpp): a round shear box of two steel rings
 // (dem cylinder shells, inner diameter box_diameter, each ring_height high, the lower one on the
 // plane z = 0, the upper one from ring_height to 2 ring_height), filled with the layer's soil
 // (rained in and settled without cohesion, trimmed to specimen_height, full parameters on),
@@ -28,6 +29,7 @@
 #include "dem/simulation.hpp"
 #include "lab/fit.hpp"
 #include "lab/lab_soil.hpp"
+#include "lab/specimen.hpp"
 
 namespace lab {
 
@@ -89,6 +91,9 @@ struct ShearProgress {
   double target = 0, time = 0, displacement = 0;
   long long steps = 0;
 };
+
+// The specimen part of the spec (box, servo, consolidation, bonds) for prepare_box_specimen.
+BoxSpecimenSpec box_specimen_of(const ShearSpec& spec);
 
 using ShearProgressFn = std::function<void(const ShearProgress&)>;
 // One specimen at normal stress `sigma` (Pa) in `sim` (empty). The bond model lives only inside
