@@ -32,12 +32,13 @@ int run_lab_shear(const std::string& case_path, const std::string& out_dir, int 
 }
 
 void register_lab(CLI::App& app) {
-  auto* lab = app.add_subcommand("lab", "Virtual lab tests: angle of repose (aor) and direct shear (shear)");
+  auto* lab = app.add_subcommand("lab", "Virtual lab tests: angle of repose (aor), direct shear (shear), direct tension (tension)");
   lab->require_subcommand(1);
-  for (const char* kind : {"aor", "shear"}) {
+  for (const char* kind : {"aor", "shear", "tension"}) {
     const std::string k = kind;
-    auto* sub = lab->add_subcommand(k, k == "aor" ? "Angle of repose by the lifted-cylinder method"
-                                                  : "Direct shear test with a servo-controlled platen");
+    auto* sub = lab->add_subcommand(k, k == "aor"     ? "Angle of repose by the lifted-cylinder method"
+                                       : k == "shear" ? "Direct shear test with a servo-controlled platen"
+                                                      : "Direct tension test of a bonded specimen (gripped bands pulled apart)");
     auto* case_path = new std::string;
     auto* out = new std::string("out/lab_" + k);
     auto* threads = new int(0);
@@ -45,8 +46,12 @@ void register_lab(CLI::App& app) {
     sub->add_option("--case", *case_path, "lab case file (TOML: [lab] and [lab." + k + "])")->required()->check(CLI::ExistingFile);
     sub->add_option("--out", *out, "output folder (written atomically)");
     sub->add_option("--threads", *threads, "override lab.threads")->check(CLI::Range(1, 256));
-    sub->add_flag("--no-pictures{false}", *pictures, "skip the PNG");
+    if (k != "tension") sub->add_flag("--no-pictures{false}", *pictures, "skip the PNG");
     sub->callback([=] {
+      if (k == "tension") {
+        exit_code() = jobs::run_lab_tension_job(*case_path, *out, *threads);
+        return;
+      }
       if (*pictures) lab_reexec_under_xvfb_if_needed();
       exit_code() = k == "aor" ? run_lab_aor(*case_path, *out, *threads, *pictures)
                                : run_lab_shear(*case_path, *out, *threads, *pictures);

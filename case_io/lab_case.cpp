@@ -91,6 +91,7 @@ void checked(TableReader& r, F&& f) {
       key = msg.substr(b, end - b);
     }
     if (key == "normal_stress") key = "normal_stress_kPa";
+    if (key == "consolidation_stress") key = "consolidation_stress_kPa";
     if (!key.empty() && r.has(key))
       throw CaseError(r.location(key) + ": [" + r.where() + "] key '" + key + "': " + msg);
     throw CaseError(r.location(key) + ": [" + r.where() + "] " + msg + (key.empty() ? "" : " (key '" + key + "' not in the table: its default)"));
@@ -175,8 +176,44 @@ void load_lab_case(const std::string& path, LabCase& out, const std::string& nee
     checked(a, [&] { s.validate(); });
     out.has_shear = true;
   }
+  if (const toml::table* tt = r.subtable("tension")) {
+    TableReader a(*tt, path, "lab.tension");
+    lab::TensionSpec& s = out.tension;
+    s.soil = out.soil;
+    s.box_diameter = a.positive("box_diameter", s.box_diameter);
+    s.ring_height = a.positive("ring_height", s.ring_height);
+    s.specimen_height = a.non_negative("specimen_height", s.specimen_height);
+    s.consolidation_stress = 1e3 * a.positive("consolidation_stress_kPa", s.consolidation_stress / 1e3);
+    s.grip_thickness = a.non_negative("grip_thickness", s.grip_thickness);
+    s.pull_speed = a.positive("pull_speed", s.pull_speed);
+    s.ramp_time = a.non_negative("ramp_time", s.ramp_time);
+    s.max_strain = a.positive("max_strain", s.max_strain);
+    if (s.max_strain > 1) a.fail("max_strain", "a strain in (0, 1]");
+    s.stop_fraction = a.non_negative("stop_fraction", s.stop_fraction);
+    if (s.stop_fraction >= 1) a.fail("stop_fraction", "a fraction of the peak in [0, 1) (0 = pull to max_strain)");
+    s.max_inertial_number = a.positive("max_inertial_number", s.max_inertial_number);
+    s.servo_gain = a.positive("servo_gain", s.servo_gain);
+    s.servo_max_speed = a.positive("servo_max_speed", s.servo_max_speed);
+    s.consolidation_time = a.non_negative("consolidation_time", s.consolidation_time);
+    s.consolidation_tolerance = a.positive("consolidation_tolerance", s.consolidation_tolerance);
+    if (s.consolidation_tolerance >= 1) a.fail("consolidation_tolerance", "a fraction in (0, 1)");
+    s.relax_time = a.non_negative("relax_time", s.relax_time);
+    s.release_time = a.non_negative("release_time", s.release_time);
+    s.bonds = a.boolean("bonds", s.bonds);
+    const long long re = a.integer("record_every", s.record_every);
+    if (re < 0 || re > 100000000) a.fail("record_every", "an integer >= 0 (0 = 500 rows up to max_strain)");
+    s.record_every = static_cast<int>(re);
+    s.min_diameters = a.positive("min_diameters", s.min_diameters);
+    s.min_height_diameters = a.positive("min_height_diameters", s.min_height_diameters);
+    s.min_gauge_diameters = a.positive("min_gauge_diameters", s.min_gauge_diameters);
+    a.finish();
+    checked(a, [&] { s.validate(); });
+    out.has_tension = true;
+  }
   r.finish();
   if (need == "aor" && !out.has_aor) throw CaseError(r.location("aor") + ": [lab] the case has no [lab.aor] table");
+  if (need == "tension" && !out.has_tension)
+    throw CaseError(r.location("tension") + ": [lab] the case has no [lab.tension] table");
   if (need == "shear" && !out.has_shear) throw CaseError(r.location("shear") + ": [lab] the case has no [lab.shear] table");
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Lab-test cases (`trench-simulation lab aor|shear --case FILE.toml`): strict TOML (DESIGN.md §6).
+// Lab-test cases (`trench-simulation lab aor|shear|tension --case FILE.toml`): strict TOML (DESIGN.md §6).
 //
 //   [lab]                      # the soil: one layer of the soil bin, its sizes and settling
 //   layer = "surface"          # "surface", "middle" or "deep" (dem::SoilBinSpec::paper_layer)
@@ -28,26 +28,34 @@
 //   normal_stress_kPa = [100]  shear_speed  max_displacement (0 = 0.1 D)  max_inertial_number
 //   servo_gain  servo_max_speed  consolidation_time  consolidation_tolerance  relax_time  bonds
 //   record_every  min_diameters  min_height_diameters
+//   [lab.tension]              # lab::TensionSpec (lab/tension.hpp)
+//   box_diameter  ring_height  specimen_height (0 = 1.8 ring_height)      (m: the mould)
+//   consolidation_stress_kPa = 10  grip_thickness (m, 0 = 2 d_mean)  pull_speed (m/s)
+//   ramp_time (s)  max_strain  stop_fraction  max_inertial_number  servo_gain  servo_max_speed
+//   consolidation_time  consolidation_tolerance  relax_time  release_time (s)  bonds
+//   record_every  min_diameters  min_height_diameters  min_gauge_diameters
 //
 // Every error (syntax, unknown key, bad value, a box smaller than 10 particle diameters, a shear
-// speed above the inertial-number bound) is a CaseError naming the file, line and key.
+// speed above the inertial-number bound, a pull too fast) is a CaseError naming the file, line and key.
 #include <string>
 
 #include "case_io/case_reader.hpp"
 #include "lab/aor.hpp"
 #include "lab/shear.hpp"
+#include "lab/tension.hpp"
 
 namespace trench::cases {
 
 struct LabCase {
   std::string path, layer;
   lab::LabSoil soil;
-  bool has_aor = false, has_shear = false;
+  bool has_aor = false, has_shear = false, has_tension = false;
   lab::AorSpec aor;       // soil copied in
   lab::ShearSpec shear;   // soil copied in
+  lab::TensionSpec tension;   // soil copied in
 };
 
-// Reads the file; `need` = "aor", "shear" or "" (either): a missing [lab.<need>] is an error.
+// Reads the file; `need` = "aor", "shear", "tension" or "" (any): a missing [lab.<need>] is an error.
 void load_lab_case(const std::string& path, LabCase& out, const std::string& need = "");
 
 // Reads a lab case given as text (one a pipeline derived) exactly as its run will: through a

@@ -266,4 +266,114 @@ int run_lab_shear_job(const std::string& case_path, const std::string& out_dir, 
   return 0;
 }
 
+int run_lab_tension_job(const std::string& case_path, const std::string& out_dir, int threads) {
+  cases::LabCase lc;
+  cases::load_lab_case(case_path, lc, "tension");
+  const std::string source = cases::read_text(case_path);
+  lab::TensionSpec& spec = lc.tension;
+  if (threads > 0) spec.soil.threads = threads;
+  std::fprintf(stderr, "lab tension: layer %s, specimen %.4g m (%.1f d_max) x %.4g m, consolidated at %.4g kPa, pulled at %.4g m/s\n",
+               lc.layer.c_str(), spec.box_diameter, spec.box_diameter / spec.soil.max_diameter(), spec.height(),
+               spec.consolidation_stress / 1e3, spec.pull_speed);
+  std::unique_ptr<Progress> prog;
+  std::string stage;
+  double last_x = 0;
+  long long last_steps = 0;
+  auto on = [&](const lab::TensionProgress& p) {
+    if (p.stage != stage) {
+      if (prog) prog->finish(last_x, last_steps);
+      stage = p.stage;
+      prog = std::make_unique<Progress>("lab tension " + stage, p.stage == "pull" ? spec.max_strain : 1.0);
+    }
+    last_x = p.stage == "pull" ? p.strain : 0.0;
+    last_steps = p.steps;
+    prog->update(last_x, last_steps);
+  };
+  dem::Simulation sim;
+  const lab::TensionRun r = lab::run_tension(spec, sim, on);
+  if (prog) prog->finish(last_x, last_steps);
+  RunOutput out(out_dir);
+  std::ostringstream c;
+  c.precision(10);
+  c << "separation_m,strain,force_N,force_top_N,force_bottom_N,tensile_stress_Pa,bonds_broken_pull\n";
+  for (const auto& q : r.samples)
+    c << q.separation << ',' << q.strain << ',' << q.force << ',' << q.force_top << ',' << q.force_bottom << ',' << q.stress
+      << ',' << q.bonds_broken << '\n';
+  write_file_atomic(out.file("tension.csv"), c.str());
+  auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+  nlohmann::json j;
+  j["case"] = lc.path;
+  j["test"] = "direct tension of a bonded specimen, free laterally, gripped bands pulled apart (lab/tension.hpp)";
+  j["tensile_strength_kPa"] = r.peak_stress / 1e3;
+  j["peak_force_N"] = r.peak_force;
+  j["strain_at_peak"] = r.peak_strain;
+  j["separation_at_peak_m"] = r.peak_separation;
+  j["start_force_N"] = r.start_force;
+  j["stopped_after_peak"] = r.stopped_after_peak;
+  j["final_strain"] = r.samples.empty() ? 0.0 : r.samples.back().strain;
+  j["closed_form"] = {
+      {"bound_kPa", r.bound.bound / 1e3},
+      {"bound_plane_height_m", r.bound.bound_height},
+      {"ideal_kPa", r.bound.ideal / 1e3},
+      {"ideal_plane_height_m", r.bound.ideal_height},
+      {"definition",
+       "at the start of the pull, least over the planes of the gauge of the sum over the bonds crossing it, / A: bound = "
+       "cap |cos theta| + tau_max A_b |sin theta| (an upper bound of sigma_t, JKR adhesion aside); ideal = cap |cos theta| "
+       "(every crossing bond at its normal capacity at once); cap = min(sigma_max A_b, tension + S_n A_b (max_distance - "
+       "distance)) (lab/tension.hpp)"}};
+  j["bonds"] = {{"formed", r.bonds_formed},
+                {"broken", r.bonds_broken},
+                {"broken_before_release", r.bonds_broken - r.bonds_broken_release - r.bonds_broken_pull},
+                {"broken_release", r.bonds_broken_release},
+                {"broken_pull", r.bonds_broken_pull},
+                {"broken_pull_by_separation", r.bonds_separated_pull},
+                {"enabled", spec.bonds && spec.soil.layer.soil_soil.bond.enabled}};
+  j["failure_plane"] = {{"height_m", num(r.failure_height)},
+                        {"height_fraction", num(r.failure_height_fraction)},
+                        {"bonds_broken_in_slice", r.bonds_crossing_failure},
+                        {"slice_m", r.slice},
+                        {"broken_by_slice", r.broken_by_slice},
+                        {"definition", "slice (from the specimen's bottom, heights at the start of the pull) where most bonds broke during the pull"}};
+  j["specimen"] = {{"diameter_m", spec.box_diameter},
+                   {"height_m", r.specimen_height},
+                   {"bottom_m", r.bottom},
+                   {"top_m", r.top},
+                   {"area_m2", r.area},
+                   {"gauge_length_m", r.gauge_length},
+                   {"grip_thickness_m", spec.grip()},
+                   {"grip_particles", {{"bottom", r.grip_bottom}, {"top", r.grip_top}}},
+                   {"diameter_in_max_diameters", spec.box_diameter / spec.soil.max_diameter()},
+                   {"consolidation_stress_kPa", spec.consolidation_stress / 1e3},
+                   {"lateral", "free: the platen, the rings and the bottom plate are removed after the bonds formed"}};
+  j["pull"] = {{"speed_m_s", spec.pull_speed},
+               {"ramp_time_s", spec.ramp_time},
+               {"max_strain", spec.max_strain},
+               {"stop_fraction", spec.stop_fraction},
+               {"release_time_s", spec.release_time},
+               {"release", "platen and rings removed, the specimen settles on the plate; then the plate is removed and the bands gripped"},
+               {"force", "(T_top + T_bottom) / 2, T = the specimen's pull on each grip (contacts and bonds, the gripped particles' weight excluded)"},
+               {"stress", "force / (pi D^2 / 4), nominal area"},
+               {"strain", "separation increase / gauge length"}};
+  j["inertial_number"] = {{"value", r.inertial_number},
+                          {"bound", spec.max_inertial_number},
+                          {"definition", "I = (pull_speed / gauge length) d_mean sqrt(rho / consolidation_stress)"}};
+  j["servo"] = {{"gain", spec.servo_gain}, {"max_speed_m_s", spec.servo_max_speed}};
+  j["soil"] = soil_json(spec.soil, lc.layer);
+  j["particles"] = r.particles;
+  j["particles_lost"] = r.lost;
+  j["steps"] = {{"total", r.steps}, {"consolidation", r.steps_consolidation}, {"release", r.steps_release}, {"pull", r.steps_pull}};
+  j["wall_seconds"] = r.wall_seconds;
+  j["simulation"] = simulation_summary(sim);
+  LabPictureFiles pics;
+  pics.skipped = "the tension test draws no pictures (tension.csv has the curve)";
+  commit_run(out, j, pics, source);
+  std::fprintf(stderr,
+               "lab tension: tensile strength %.3f kPa (peak %.2f N) at strain %.4g; bonds %zu formed, %zu broken in the pull; "
+               "failure plane at %.1f mm (%.0f %% of the height); %zu particles (%zu lost), %.1f s\n",
+               r.peak_stress / 1e3, r.peak_force, r.peak_strain, r.bonds_formed, r.bonds_broken_pull, 1e3 * r.failure_height,
+               100 * r.failure_height_fraction, r.particles, r.lost, r.wall_seconds);
+  std::fprintf(stderr, "lab tension: wrote %s\n", out.final_dir().c_str());
+  return 0;
+}
+
 }  // namespace trench::jobs
