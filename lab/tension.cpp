@@ -350,7 +350,18 @@ TensionRun run_tension(const TensionSpec& spec, dem::Simulation& sim, const Tens
     run.steps_release = rs.steps;
     run.steps += rs.steps;
   }
+  // the plate out and gravity off: the specimen floats free for release_time, shedding the
+  // compression its own weight left in it, before it is gripped
   remove_walls(sim, {1});
+  sim.params.gravity = Vec3::Zero();
+  {
+    const double t0 = sim.time;
+    while (sim.time - t0 < spec.release_time) {
+      sim.step();
+      ++run.steps_release;
+      ++run.steps;
+    }
+  }
   run.bonds_broken_release = sp.bonds ? sp.bonds->broken() - broken0 : 0;
   PullSpec ps;
   ps.area = sp.area;

@@ -13,14 +13,19 @@
 // reactions (particles sliding along a ring as the specimen stretches), hold the specimen's
 // lateral contraction and carry part of its weight; a free specimen has none of that, as the
 // unconfined bonded-particle specimens of Potyondy & Cundall (2004) and a split-mould soil
-// tension test. Without the plate the specimen hangs from the grips (gravity stays on).
+// tension test.
 //
 // Release: first the platen and the rings go; the specimen springs back from the consolidation
 // stress on the bottom plate (free upwards and laterally: the bonds, formed without force, hold
 // the locked-in contact forces only as the soil's own stresses) and settles (at least
 // release_time, then until the kinetic energy is below the lab's settling threshold). Gripping a
 // specimen still under the platen's stress would leave that stress on the grips as a preload.
-// Then the plate goes and the specimen hangs from the grips.
+// Then the plate goes, gravity is switched off and the specimen floats free for release_time
+// before it is gripped and pulled. Without gravity: the specimen's own weight, over its section,
+// is not small against the strength at coarse grains (the 25 mm specimen of 270 mm: ~2 kPa, the
+// calibrated surface layer's whole sigma_t), and with it the tension would grow by that much from
+// the bottom grip to the top one, so that no single number were the section's strength; gripped
+// while standing on the plate, that self-weight compression would stay on the grips as a preload.
 //
 // Grips: the particles whose centres lie within grip_thickness (default 2 mean diameters) of the
 // specimen's bottom (lowest particle bottom) and of its top (highest particle top) are gripped
@@ -30,9 +35,8 @@
 //
 // Measured, each step: the load of each grip (lab/grip.hpp: contacts and bonds of the specimen on
 // the gripped particles, their own weight excluded); the tension T = (T_top + T_bottom) / 2 with
-// T_top = -load_top.z and T_bottom = +load_bottom.z (the mean of the two reactions: with gravity
-// T_top - T_bottom is the weight of the free part between the grips, and the mean is the tension
-// at mid-height); the tensile stress sigma = T / A, A = pi D^2 / 4 the specimen's nominal
+// T_top = -load_top.z and T_bottom = +load_bottom.z (the mean of the two reactions; they differ
+// only by inertia, gravity being off); the tensile stress sigma = T / A, A = pi D^2 / 4 the specimen's nominal
 // cross-section; the strain = (separation increase) / L0, L0 = the gauge length between the
 // grips' inner faces at the start of the pull. Tensile strength sigma_t = the peak of sigma
 // (averaged over each record interval). Failure plane: the height (in the specimen as it stood at
