@@ -111,7 +111,7 @@ TEST_CASE("tension closed form: an unbonded lattice without adhesion carries not
   CHECK(r.bonds_formed == 0);
 }
 
-TEST_CASE("grips: a gripped particle moves at its prescribed velocity; its own weight is not its load", "[lab][tension]") {
+TEST_CASE("grips: a gripped particle moves at its prescribed velocity and its own weight is not its load", "[lab][tension]") {
   lab::LabSoil soil = lattice_soil(1e6, 1.0);
   soil.gravity = dem::Vec3(0, 0, -9.81);
   dem::Simulation sim;
@@ -158,7 +158,7 @@ lab::TensionRun run_tiny(const lab::TensionSpec& s, const char* what) {
 }
 }  // namespace
 
-TEST_CASE("tension tiny: a bonded specimen breaks across one plane; deterministic; unbonded it carries ~0", "[lab][tension]") {
+TEST_CASE("tension tiny: a bonded specimen breaks across one plane, deterministically, and unbonded only JKR holds", "[lab][tension]") {
   lab::TensionSpec s = tiny();
   s.soil.threads = 2;
   const lab::TensionRun a = run_tiny(s, "bonded"), b = run_tiny(s, "bonded, again");
