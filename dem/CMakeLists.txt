@@ -5,6 +5,9 @@ add_library(trench_dem STATIC
   neighbor.cpp
   timestep.cpp
   simulation.cpp
+  simulation_rebuild.cpp
+  simulation_forces.cpp
+  simulation_state.cpp
   checkpoint.cpp
   random.cpp
   terms/damping_tsuji.cpp
