@@ -4,6 +4,7 @@ add_library(trench_dem STATIC
   walls.cpp
   neighbor.cpp
   timestep.cpp
+  history.cpp
   simulation.cpp
   simulation_rebuild.cpp
   simulation_forces.cpp

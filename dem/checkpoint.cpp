@@ -104,6 +104,109 @@ void check_state(const Simulation::State& s, const std::string& path) {
     bad("wall position not finite or beyond " + std::to_string(static_cast<long long>(kMaxCoordinate)) + " m");
 }
 
+// Version 4 contacts: the records' layout by slot name (name, type, offset; the stride), the ids,
+// then the records as they lie in memory. A reader places them by name (HistoryMap).
+void write_contacts(Writer& w, const SavedContacts& c) {
+  const HistoryLayout& L = c.records.layout();
+  w.pod<std::uint32_t>(static_cast<std::uint32_t>(L.slots().size()));
+  for (const HistoryLayout::Slot& s : L.slots()) {
+    w.str(s.name);
+    w.pod<std::uint8_t>(static_cast<std::uint8_t>(s.type));
+    w.pod<std::uint32_t>(s.offset);
+  }
+  w.pod<std::uint32_t>(static_cast<std::uint32_t>(L.stride()));
+  w.vec(c.ids);
+  const std::uint64_t bytes = c.records.size() * L.stride();
+  w.pod(bytes);
+  if (bytes) w.buf.append(reinterpret_cast<const char*>(c.records.data()), bytes);
+}
+
+SavedContacts read_contacts(Reader& r) {
+  const std::string& path = r.path;
+  const auto ns = r.pod<std::uint32_t>();
+  if (ns > 64) throw CheckpointError(path + ": corrupt contact history layout (" + std::to_string(ns) + " slots)");
+  std::vector<HistoryLayout::Slot> slots;
+  for (std::uint32_t k = 0; k < ns; ++k) {
+    HistoryLayout::Slot s;
+    s.name = r.str();
+    s.type = static_cast<HistoryType>(r.pod<std::uint8_t>());
+    s.offset = r.pod<std::uint32_t>();
+    s.decl = nullptr;
+    s.term = nullptr;
+    slots.push_back(std::move(s));
+  }
+  const auto stride = r.pod<std::uint32_t>();
+  if (stride > 4096) throw CheckpointError(path + ": corrupt contact history layout (stride " + std::to_string(stride) + ")");
+  SavedContacts c;
+  try {
+    c.records = HistoryStore(HistoryLayout::described(slots, stride));
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(path + ": corrupt contact history layout: " + e.what());
+  }
+  c.ids = r.vec<SavedContacts::Ids>();
+  const auto bytes = r.pod<std::uint64_t>();
+  if (bytes != c.ids.size() * static_cast<std::uint64_t>(stride))
+    throw CheckpointError(path + ": corrupt contact history (" + std::to_string(bytes) + " bytes for " +
+                          std::to_string(c.ids.size()) + " records of " + std::to_string(stride) + ")");
+  r.need(bytes);
+  c.records.assign(c.ids.size());
+  if (bytes) std::memcpy(c.records.data(), r.buf.data() + r.pos, bytes);
+  r.pos += bytes;
+  return c;
+}
+
+// Versions 1 to 3 saved fixed fields per contact; they become the slots of those names.
+template <class Legacy>
+SavedContacts legacy_contacts(Reader& r, bool has_jkr_s) {
+  std::vector<HistoryLayout::Slot> slots = {{"shear", HistoryType::Vec3, 0, nullptr, nullptr},
+                                            {"roll", HistoryType::Vec3, 24, nullptr, nullptr},
+                                            {"flags", HistoryType::Byte, 48, nullptr, nullptr}};
+  if (has_jkr_s) slots.push_back({"jkr_s", HistoryType::Float, 52, nullptr, nullptr});
+  SavedContacts c;
+  c.records = HistoryStore(HistoryLayout::described(slots, 56));
+  for (const Legacy& l : r.vec<Legacy>()) {
+    c.ids.push_back({l.a, l.b});
+    std::byte* rec = c.records.append();
+    std::memcpy(rec, static_cast<const void*>(&l.shear), sizeof(Vec3));
+    std::memcpy(rec + 24, static_cast<const void*>(&l.roll), sizeof(Vec3));
+    std::memcpy(rec + 48, &l.flags, 1);
+    if constexpr (requires { l.jkr_s; }) std::memcpy(rec + 52, &l.jkr_s, sizeof(float));
+  }
+  return c;
+}
+struct ContactV1 {   // version 1: no JKR warm start (the first step of each contact solves in closed form)
+  Id a, b;
+  Vec3 shear, roll;
+  unsigned char flags;
+};
+struct ContactV2 {   // versions 2 and 3
+  Id a, b;
+  Vec3 shear, roll;
+  unsigned char flags;
+  float jkr_s;
+};
+
+// Every real value finite, and >= 0 where its slot is declared so.
+void check_history(const SavedContacts& c, const std::string& path) {
+  for (const HistoryLayout::Slot& s : c.records.layout().slots()) {
+    const bool nonneg = s.decl && s.decl->nonnegative;
+    for (std::size_t k = 0; k < c.records.size(); ++k) {
+      const std::byte* p = c.records[k] + s.offset;
+      bool ok = true;
+      if (s.type == HistoryType::Vec3) {
+        double d[3];
+        std::memcpy(d, p, sizeof d);
+        for (double x : d) ok = ok && std::isfinite(x) && (!nonneg || x >= 0);
+      } else if (s.type == HistoryType::Float) {
+        float f;
+        std::memcpy(&f, p, sizeof f);
+        ok = std::isfinite(f) && (!nonneg || f >= 0);
+      }
+      if (!ok) throw CheckpointError(path + ": contact history with a non-finite or negative value (slot '" + s.name + "')");
+    }
+  }
+}
+
 }  // namespace
 
 void write_checkpoint(const std::string& path, const std::string& kind, const Simulation& sim,
@@ -121,7 +224,7 @@ void write_checkpoint(const std::string& path, const std::string& kind, const Si
   w.vec(p.x); w.vec(p.v); w.vec(p.w); w.vec(p.f); w.vec(p.t);
   w.vec(s.x_build);
   w.vec(s.wall_point); w.vec(s.wall_base); w.vec(s.wall_shift);
-  w.vec(s.contacts);
+  write_contacts(w, s.contacts);   // version 4: by slot name
   {   // version 3: the periodic box (axes as 0/1 bytes, then lo and hi)
     const PeriodicBox& B = sim.params.periodic;
     for (int k = 0; k < 3; ++k) w.pod<std::uint8_t>(B.axis[k] ? 1 : 0);
@@ -212,20 +315,10 @@ std::string read_checkpoint(const std::string& path, const std::string& kind, Si
   s.wall_point = r.vec<Vec3>();
   s.wall_base = r.vec<Vec3>();
   s.wall_shift = r.vec<Vec3>();
-  if (ver == 1) {
-    // version 1 contacts had no JKR warm start: the first step of each contact solves in closed form
-    struct SavedContactV1 {
-      Id a, b;
-      Vec3 shear, roll;
-      unsigned char flags;
-    };
-    for (const SavedContactV1& c : r.vec<SavedContactV1>()) s.contacts.push_back({c.a, c.b, c.shear, c.roll, c.flags, 0.0f});
-  } else {
-    s.contacts = r.vec<Simulation::SavedContact>();
-  }
-  for (const auto& c : s.contacts)
-    if (!(std::isfinite(c.jkr_s) && c.jkr_s >= 0) || !c.shear.allFinite() || !c.roll.allFinite())
-      throw CheckpointError(path + ": contact history with a non-finite or negative value");
+  if (ver == 1) s.contacts = legacy_contacts<ContactV1>(r, false);
+  else if (ver <= 3) s.contacts = legacy_contacts<ContactV2>(r, true);
+  else s.contacts = read_contacts(r);
+  check_history(s.contacts, path);
   PeriodicBox box;   // versions 1 and 2: no periodic axes
   if (ver >= 3) {
     for (int k = 0; k < 3; ++k) {

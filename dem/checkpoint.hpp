@@ -14,9 +14,14 @@ namespace dem {
 
 // 2: contacts carry the JKR warm start (jkr_s). 3: the periodic box (before the extra section) and
 // a section after the extra section with the skin and adhesion margin in use (restored instead of
-// re-derived: see Simulation::State). Versions 1 and 2 are still read (no periodic axes; their
-// skin and margin are derived from the particles).
-constexpr unsigned kCheckpointVersion = 3;
+// re-derived: see Simulation::State). 4: the contacts' history by slot name (the records' layout:
+// each slot's name, type and offset, then the records; dem/history.hpp), placed by name into the
+// reading case's layout: a slot its terms lack is dropped, a slot it has and the file lacks starts
+// at zero, a slot no term of the build declares (or of another type) is refused naming the slot.
+// Versions 1 to 3 are still read: their fixed fields (shear, roll, flags and, from 2, jkr_s) are
+// the slots of those names; 1 and 2 have no periodic axes, their skin and margin are derived from
+// the particles.
+constexpr unsigned kCheckpointVersion = 4;
 
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;

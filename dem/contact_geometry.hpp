@@ -7,6 +7,7 @@
 // infinite radius and mass, so R = r_i, m = m_i and its lever arm is zero.
 #include <cmath>
 
+#include "dem/history.hpp"
 #include "dem/types.hpp"
 
 namespace dem {
@@ -32,14 +33,8 @@ struct NormalResult {
   double friction_load = 0;  // normal load that limits friction and rolling, N (>= 0)
 };
 
-// Per-contact history slots, by name (DESIGN.md §7.5). A null pointer: slot not in use.
-struct ContactHistory {
-  Vec3* shear = nullptr;     // tangential spring displacement, m            (tangential_mindlin)
-  Vec3* roll = nullptr;      // rolling spring torque, N m                   (rolling_epsd)
-  unsigned char* flags = nullptr;  // bit 0: adhesive contact established    (cohesion_jkr)
-  float* jkr_s = nullptr;    // sqrt of the last step's contact radius, m^0.5, 0 = none (cohesion_jkr:
-                             // the warm start of its contact-radius solve; optional)
-};
+// A contact's history (ContactHistory: its record and the offsets of the slots by key) is
+// dem/history.hpp's; each term gets its own slots from it.
 
 // Force and torques one contact produces.
 struct ContactOutput {

@@ -6,6 +6,7 @@
 // other pairs must not pay for is tested once at the top and kept out of line (evaluate_linear).
 // Used unchanged for particle–particle, particle–wall and particle–triangle contacts; only the
 // geometry differs (DESIGN.md §3).
+// Each term reads its own history slots from the contact's ContactHistory (dem/history.hpp).
 // Bonds (Bonding V2) act on bonded pairs in addition and live in dem/bonds.hpp.
 #include "dem/contact_geometry.hpp"
 #include "dem/material.hpp"
@@ -22,9 +23,13 @@ namespace dem {
 namespace detail {
 
 // After the normal force: the tangential spring, its torques and the rolling torques (slot order).
-inline void tangential_and_rolling(const ContactGeometry& g, const ContactLaw& L, const ContactHistory& h,
+// Flattened: everything it calls (the terms and Eigen's small-vector loops) is inlined into it,
+// whatever the inliner's size budget of the file that includes it (the W1 benchmark measured the
+// vector updates of the springs left out of line as 10 % of the pair stage).
+[[gnu::flatten]] inline void tangential_and_rolling(const ContactGeometry& g, const ContactLaw& L, const ContactHistory& h,
                                    const NormalResult& nr, double fd, ContactOutput& out) {
-  const Vec3 ft = h.shear ? terms::TangentialMindlin::force(g, L, nr, *h.shear) : Vec3::Zero();
+  Vec3* const xi = terms::TangentialMindlin::spring(h);
+  const Vec3 ft = xi ? terms::TangentialMindlin::force(g, L, nr, *xi) : Vec3::Zero();
   out.fn_elastic = nr.f_elastic;
   out.fn_damping = fd;
   out.force = (nr.f_elastic + fd) * g.n + ft;
@@ -34,13 +39,14 @@ inline void tangential_and_rolling(const ContactGeometry& g, const ContactLaw& L
   switch (L.rolling) {
     case RollingModel::None: break;
     case RollingModel::ConstantTorque: terms::RollingCdt::torque(g, L, nr, out); break;
-    case RollingModel::ElasticPlastic: terms::RollingEpsd::torque(g, L, nr, *h.roll, out); break;
+    case RollingModel::ElasticPlastic: terms::RollingEpsd::torque(g, L, nr, *terms::RollingEpsd::spring(h), out); break;
   }
 }
 
+// The contact ended: the springs are released (the JKR term clears its own flags).
 inline void clear_history(const ContactHistory& h) {
-  if (h.shear) h.shear->setZero();
-  if (h.roll) h.roll->setZero();
+  terms::TangentialMindlin::clear(h);
+  terms::RollingEpsd::clear(h);
 }
 
 // A pair with the linear spring-dashpot normal law (dem/terms/normal_linear.hpp): its own damping,
@@ -67,7 +73,7 @@ inline void evaluate_contact(const ContactGeometry& g, const ContactLaw& L, cons
   NormalResult nr;
   bool active;
   if (L.jkr) {
-    active = terms::CohesionJkr::normal(g, L, *h.flags, nr, h.jkr_s);
+    active = terms::CohesionJkr::normal(g, L, *terms::CohesionJkr::flags(h), nr, terms::CohesionJkr::warm_start(h));
   } else {
     active = g.delta > 0;
     if (active) nr = terms::NormalHertz::normal(g, L);

@@ -86,8 +86,9 @@ void Simulation::prepare(bool strict_box) {
         margin_ = std::max(margin_, terms::CohesionJkr::critical_overlap(rmax, L.gamma, L.E_star));
     }
   check_periodic(rmax, strict_box);
-  need_roll_ = materials.any_rolling(RollingModel::ElasticPlastic);
-  need_flags_ = materials.any_jkr();
+  // the history slots of the terms the laws switch on (the wall and tool contacts keep no warm start)
+  pair_layout_ = HistoryLayout::for_laws(materials, true);
+  wall_layout_ = HistoryLayout::for_laws(materials, false);
 
   check_time_step();
   omp_set_num_threads(params.threads);

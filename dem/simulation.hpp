@@ -5,12 +5,15 @@
 // A step, by named stage (timed in `timers`):
 //   Integrate   first half kick + drift, walls moved, largest displacement tracked
 //   Neighbor    rebuild (and periodic Morton re-sort) when some particle or wall moved > skin/2,
-//               history carried over by particle ids
+//               history records carried over by particle ids (simulation_rebuild.cpp)
 //   Pair        particle–particle contacts over the half list, per-thread force buffers reduced
-//               in a fixed order (deterministic for a given thread count)
-//   Wall        particle–wall contacts
+//               in a fixed order (deterministic for a given thread count) (simulation_forces.cpp)
+//   Wall        particle–wall contacts (simulation_forces.cpp)
 //   External    registered force providers (bonds, the tool mesh, ...)
 //   Kick        second half kick
+// Each contact's history is one record of a flat store (dem/history.hpp) whose layout holds the
+// slots of the terms that can act here; capture / restore and the saved contacts are in
+// simulation_state.cpp.
 #include <array>
 #include <chrono>
 #include <functional>
@@ -18,6 +21,7 @@
 #include <vector>
 
 #include "dem/contact_geometry.hpp"
+#include "dem/history.hpp"
 #include "dem/material.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/particles.hpp"
@@ -49,11 +53,11 @@ struct StageTimers {
   double total() const;
 };
 
-// Contacts with one wall: the particles within reach at the last build, with their history.
+// Contacts with one wall: the particles within reach at the last build, with their history
+// records (the simulation's wall layout).
 struct WallContactList {
   std::vector<Index> particle;
-  std::vector<Vec3> shear, roll;
-  std::vector<unsigned char> flags;
+  HistoryStore history;
 };
 
 class Simulation {
@@ -105,19 +109,21 @@ class Simulation {
   std::size_t neighbor_pairs() const { return nl_.pairs(); }
   Vec3 wall_force(std::size_t w) const { return wall_force_.at(w); }   // force on the wall, N
 
-  // Direct access for tests and checkpoints: per-pair history of the current half list.
+  // Direct access for tests and checkpoints: per-pair history of the current half list (record k
+  // belongs to neighbour-list entry k).
   const NeighborList& neighbor_list() const { return nl_; }
-  const std::vector<Vec3>& pair_shear() const { return shear_; }
-  const std::vector<unsigned char>& pair_flags() const { return flags_; }
-  // Replaces the current history by the given contacts (particle ids), used by checkpoints.
-  struct SavedContact {
-    Id a, b;             // a < b for pairs; b = -1 - wall index for wall contacts
-    Vec3 shear, roll;
-    unsigned char flags;
-    float jkr_s = 0;     // tracked sqrt(contact radius) of a JKR contact (cohesion_jkr.hpp), m^0.5
-  };
-  std::vector<SavedContact> save_contacts() const;
-  void restore_contacts(const std::vector<SavedContact>& c);
+  const HistoryStore& pair_history() const { return pairs_; }
+  // The history layouts (after initialize()): of the pairs, and of the wall and tool contacts
+  // (the same slots without the warm starts). Built from the terms the material table's laws
+  // switch on.
+  const HistoryLayout& pair_layout() const { return pair_layout_; }
+  const HistoryLayout& wall_layout() const { return wall_layout_; }
+  // The contacts with history (particle ids) and their records, in the pair layout, sorted by
+  // ids; restore_contacts() replaces the current history by them (by slot name: see HistoryMap;
+  // throws std::invalid_argument naming a slot it refuses). Used by checkpoints.
+  using SavedContacts = dem::SavedContacts;
+  SavedContacts save_contacts() const;
+  void restore_contacts(const SavedContacts& c);
 
   // Complete dynamic state for checkpoints (dem/checkpoint.hpp): restoring it into a simulation
   // set up from the same case continues bit for bit as the uninterrupted run would.
@@ -127,7 +133,7 @@ class Simulation {
     ParticleStore particles;           // internal order, with the forces of the last step
     std::vector<Vec3> x_build;         // positions at the last neighbour build
     std::vector<Vec3> wall_point, wall_base, wall_shift;
-    std::vector<SavedContact> contacts;
+    SavedContacts contacts;
     // Skin and adhesion margin to keep instead of deriving them from the particles present
     // (prepare() does, from the largest radius): a resumed run whose largest particle has left
     // keeps the lists of the uninterrupted one. 0 / < 0: derive (capture() leaves them so).
@@ -142,7 +148,11 @@ class Simulation {
  private:
   void prepare(bool strict_box = true);   // validation, time-step check, buffers
   void check_periodic(double rmax, bool strict_box) const;
+  // Neighbour stage (simulation_rebuild.cpp): the new lists, then the pairs' and the walls'
+  // history carried over (new_of_old: old build index -> new index, -1 gone; empty: unchanged).
   void rebuild(bool allow_sort);
+  void build_pair_list();
+  void rebuild_wall_lists(const std::vector<Index>& new_of_old);
   void compute_forces();
   // Contacts of particles [i0, i1) with their half-list partners / of entries [k0, k1) of wall
   // wi's list, added into F and T (a thread's buffers, or the particles' own arrays); the
@@ -159,12 +169,9 @@ class Simulation {
   void check_time_step();
   NeighborList nl_;
   CellGrid grid_;
-  std::vector<Vec3> shear_, roll_;
-  std::vector<unsigned char> flags_;
-  std::vector<float> jkr_s_;    // per pair: the JKR solve's warm start (with flags_; a float is
-                                // enough for a start and keeps the pair list small)
-  std::vector<unsigned char> touching_;
-  bool need_roll_ = false, need_flags_ = false;
+  HistoryLayout pair_layout_, wall_layout_;
+  HistoryStore pairs_;                    // one record per neighbour-list entry
+  std::vector<unsigned char> touching_;   // per entry: touching at the last force pass (or carried)
   std::vector<WallContactList> wall_lists_;
   std::vector<Vec3> wall_force_;
   std::vector<Vec3> x_build_;

@@ -1,5 +1,6 @@
 // The force stages of dem::Simulation: pair and wall contacts (one thread, or one parallel region
-// with per-thread buffers), then the external force providers.
+// with per-thread buffers), then the external force providers. Each contact's history is its
+// record in the pair or wall store, read by the terms through ContactHistory.
 #include <omp.h>
 
 #include <algorithm>
@@ -115,6 +116,11 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
   const double margin = margin_;
   const PeriodicBox& box = params.periodic;
   const bool periodic = box.any();
+  // the history store and its offsets, loaded once for the range
+  const HistoryLayout& hl = pairs_.layout();
+  std::byte* const hist = pairs_.data();
+  const std::size_t stride = pairs_.stride();
+  const HistoryOffsets hoff = hl.offsets();
   std::size_t contacts = 0;
   for (std::size_t i = i0; i < i1; ++i) {
     const std::uint32_t kb = nl_.offset[i], ke = nl_.offset[i + 1];
@@ -131,14 +137,9 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
       const ContactLaw& L = Li[mat[j]];
       const double reach = L.jkr ? rsum + margin : rsum;
       if (d2 >= reach * reach) {
-        if (touching_[k]) {
-          shear_[k].setZero();
-          if (need_roll_) roll_[k].setZero();
+        if (touching_[k]) {   // a record not in use is zero
+          hl.zero(hist + k * stride);
           touching_[k] = 0;
-        }
-        if (need_flags_) {
-          flags_[k] = 0;
-          jkr_s_[k] = 0;
         }
         continue;
       }
@@ -164,8 +165,7 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
         g.w_roll.setZero();
         g.I_roll = 0;
       }
-      ContactHistory h{&shear_[k], need_roll_ ? &roll_[k] : nullptr, need_flags_ ? &flags_[k] : nullptr,
-                       need_flags_ ? &jkr_s_[k] : nullptr};
+      const ContactHistory h{hist + k * stride, hoff};
       ContactOutput out;
       evaluate_contact(g, L, h, out);
       touching_[k] = out.touching;
@@ -185,6 +185,10 @@ std::size_t Simulation::pair_range(std::size_t i0, std::size_t i1, Vec3* F, Vec3
 std::size_t Simulation::wall_range(std::size_t wi, std::size_t k0, std::size_t k1, Vec3* F, Vec3* T, Vec3& acc) {
   const Wall& wall = walls[wi];
   WallContactList& L = wall_lists_[wi];
+  const HistoryLayout& hl = L.history.layout();
+  std::byte* const hist = L.history.data();
+  const std::size_t stride = L.history.stride();
+  const HistoryOffsets hoff = hl.offsets();
   const Vec3 vw = wall.current_velocity(time);
   std::size_t cnt = 0;
   for (std::size_t k = k0; k < k1; ++k) {
@@ -197,9 +201,7 @@ std::size_t Simulation::wall_range(std::size_t wi, std::size_t k0, std::size_t k
     const ContactLaw& law = materials.law(particles.material[i], wall.material);
     g.delta = ri - dist;
     if (g.delta < -(law.jkr ? margin_ : 0.0) || (wall.type == WallType::Plane && dist < -ri)) {
-      L.shear[k].setZero();
-      L.roll[k].setZero();
-      L.flags[k] = 0;
+      hl.zero(hist + k * stride);
       continue;
     }
     g.R = ri;
@@ -213,7 +215,7 @@ std::size_t Simulation::wall_range(std::size_t wi, std::size_t k0, std::size_t k
     g.dt = params.dt;
     g.w_roll = wi - wi.dot(g.n) * g.n;
     g.I_roll = particles.inertia[i] + g.m * g.li * g.li;
-    ContactHistory h{&L.shear[k], &L.roll[k], &L.flags[k]};
+    const ContactHistory h{hist + k * stride, hoff};
     ContactOutput out;
     evaluate_contact(g, law, h, out);
     if (!out.touching) continue;

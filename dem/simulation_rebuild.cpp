@@ -1,5 +1,6 @@
 // The neighbour stage of dem::Simulation: the new half list (grid or all-pairs), the Morton
-// re-sort, and the contact history carried over to the new pair list and wall lists by particle id.
+// re-sort, and the history records carried over to the new pair list and wall lists by particle
+// id (whole records: HistoryMap, never a slot by name).
 #include <omp.h>
 
 #include <algorithm>
@@ -55,8 +56,9 @@ void Simulation::rebuild(bool allow_sort) {
   }
   auto remap = [&](Index i) { return new_of_old.empty() ? i : new_of_old[i]; };
 
-  // 2. carry the history of touching pairs: (partner, old slot) bucketed by the lower new index;
-  //    two counting passes, 8 bytes per carried contact, the springs are copied from the old arrays
+  // 2. carry the history of the pairs with a record in use: (partner, old entry) bucketed by the
+  //    lower new index; two counting passes, 8 bytes per carried contact, the records are copied
+  //    from the old store
   struct Carry {
     Index hi;
     std::uint32_t old_k;
@@ -65,7 +67,8 @@ void Simulation::rebuild(bool allow_sort) {
   std::vector<std::uint32_t> cstart(n + 1, 0);
   std::vector<Carry> carry;
   const std::size_t old_n = nl_.offset.empty() ? 0 : nl_.offset.size() - 1;
-  auto has_history = [&](std::uint32_t k) { return touching_[k] || (need_flags_ && flags_[k]); };
+  const HistoryLayout& old_layout = pairs_.layout();
+  auto has_history = [&](std::uint32_t k) { return touching_[k] || !old_layout.empty(pairs_[k]); };
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<std::uint32_t> fill;
     if (pass == 1) {
@@ -83,17 +86,43 @@ void Simulation::rebuild(bool allow_sort) {
         else carry[fill[lo]++] = Carry{hi, k, a > b};
       }
   }
-  // the old list's springs, kept until copied; a spring is stored from its first particle's side,
-  // so it is negated when the pair's order flips
-  std::vector<Vec3> old_shear, old_roll;
-  std::vector<unsigned char> old_flags;
-  std::vector<float> old_jkr;
-  old_shear.swap(shear_);
-  old_roll.swap(roll_);
-  old_flags.swap(flags_);
-  old_jkr.swap(jkr_s_);
+  // the old records, kept until copied; a record is seen from its pair's first particle, so its
+  // negate_on_swap slots are negated when the pair's order flips
+  HistoryStore old(pair_layout_);
+  old.swap(pairs_);
 
-  // 3. new list
+  // 3. new list, its records zero, the carried ones copied in
+  build_pair_list();
+  const std::size_t np = nl_.pairs();
+  pairs_.assign(np);
+  touching_.assign(np, 0);
+  const HistoryMap map(old.layout(), pairs_.layout());
+#pragma omp parallel for schedule(static) num_threads(nt())
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t cb = cstart[i], ce = cstart[i + 1];
+    if (cb == ce) continue;
+    for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
+      const Index j = nl_.nbr[k];
+      for (std::uint32_t c = cb; c < ce; ++c)
+        if (carry[c].hi == j) {
+          map.copy(old[carry[c].old_k], pairs_[k], carry[c].flip);
+          touching_[k] = 1;
+          break;
+        }
+    }
+  }
+
+  // 4. wall lists, history carried by particle index
+  rebuild_wall_lists(new_of_old);
+  x_build_ = particles.x;
+  id_build_ = particles.id;
+  dirty_ = false;
+  ++rebuilds;
+  for (auto& l : listeners_) l(*this, new_of_old);
+}
+
+void Simulation::build_pair_list() {
+  const std::size_t n = particles.size();
   if (brute_force_neighbors) {
     nl_.offset.assign(n + 1, 0);
     nl_.nbr.clear();
@@ -108,42 +137,20 @@ void Simulation::rebuild(bool allow_sort) {
   } else {
     build_half_list(particles, skin_, margin_, nl_, grid_, nt(), &params.periodic);
   }
-  const std::size_t np = nl_.pairs();
-  shear_.assign(np, Vec3::Zero());
-  touching_.assign(np, 0);
-  if (need_roll_) roll_.assign(np, Vec3::Zero()); else roll_.clear();
-  if (need_flags_) flags_.assign(np, 0); else flags_.clear();
-  if (need_flags_) jkr_s_.assign(np, 0.0f); else jkr_s_.clear();
-#pragma omp parallel for schedule(static) num_threads(nt())
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t cb = cstart[i], ce = cstart[i + 1];
-    if (cb == ce) continue;
-    for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
-      const Index j = nl_.nbr[k];
-      for (std::uint32_t c = cb; c < ce; ++c)
-        if (carry[c].hi == j) {
-          const std::uint32_t ok = carry[c].old_k;
-          const double sign = carry[c].flip ? -1.0 : 1.0;
-          shear_[k] = sign * old_shear[ok];
-          touching_[k] = 1;
-          if (need_roll_) roll_[k] = sign * old_roll[ok];
-          if (need_flags_) {
-            flags_[k] = old_flags[ok];
-            jkr_s_[k] = old_jkr[ok];
-          }
-          break;
-        }
-    }
-  }
+}
 
-  // 4. wall lists, history carried by particle index
+void Simulation::rebuild_wall_lists(const std::vector<Index>& new_of_old) {
+  const std::size_t n = particles.size();
+  auto remap = [&](Index i) { return new_of_old.empty() ? i : new_of_old[i]; };
   for (std::size_t wi = 0; wi < walls.size(); ++wi) {
     WallContactList& L = wall_lists_[wi];
     std::vector<int> slot(n, -1);
     for (std::size_t k = 0; k < L.particle.size(); ++k)
-      if (L.shear[k].squaredNorm() > 0 || (need_flags_ && L.flags[k]) || (need_roll_ && L.roll[k].squaredNorm() > 0))
+      if (!L.history.layout().empty(L.history[k]))
         if (remap(L.particle[k]) >= 0) slot[remap(L.particle[k])] = static_cast<int>(k);
     WallContactList M;
+    M.history = HistoryStore(wall_layout_);
+    const HistoryMap map(L.history.layout(), wall_layout_);
     const Wall& w = walls[wi];
     for (std::size_t i = 0; i < n; ++i) {
       Vec3 nrm;
@@ -152,19 +159,12 @@ void Simulation::rebuild(bool allow_sort) {
       if (dist >= particles.radius[i] + skin_ + margin_) continue;
       if (w.type == WallType::Plane && dist < -particles.radius[i]) continue;   // far behind the plane
       M.particle.push_back(static_cast<Index>(i));
-      const int s = slot[i];
-      M.shear.push_back(s >= 0 ? L.shear[s] : Vec3::Zero());
-      M.roll.push_back(s >= 0 && need_roll_ ? L.roll[s] : Vec3::Zero());
-      M.flags.push_back(s >= 0 && need_flags_ ? L.flags[s] : 0);
+      std::byte* r = M.history.append();
+      if (slot[i] >= 0) map.copy(L.history[slot[i]], r, false);
     }
     L = std::move(M);
     wall_shift_[wi].setZero();
   }
-  x_build_ = particles.x;
-  id_build_ = particles.id;
-  dirty_ = false;
-  ++rebuilds;
-  for (auto& l : listeners_) l(*this, new_of_old);
 }
 
 }  // namespace dem

@@ -1,4 +1,5 @@
-// dem::Simulation's state: capture / restore (checkpoints) and the saved contacts by particle id.
+// dem::Simulation's state: capture / restore (checkpoints) and the saved contacts by particle id,
+// whose records carry their slots by name (dem/history.hpp).
 #include <algorithm>
 #include <string>
 
@@ -60,33 +61,50 @@ void Simulation::restore(State s) {
   rebuilds = s.rebuilds;
 }
 
-std::vector<Simulation::SavedContact> Simulation::save_contacts() const {
-  std::vector<SavedContact> out;
+Simulation::SavedContacts Simulation::save_contacts() const {
+  // the contacts with a record in use, sorted by ids; a pair's record is saved from the lower id's
+  // side (its negate_on_swap slots negated where that particle is the pair's second)
+  struct Entry {
+    Id a, b;
+    std::size_t wall;   // walls.size() for a pair
+    std::size_t k;      // entry of the pair list or the wall's list
+    bool flip;
+  };
+  std::vector<Entry> e;
   const std::size_t n = particles.size();
+  const HistoryLayout& pl = pairs_.layout();
   for (std::size_t i = 0; i + 1 < nl_.offset.size() && i < n; ++i)
     for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k) {
-      const bool has = touching_[k] || (need_flags_ && flags_[k]);
-      if (!has) continue;
-      Id a = particles.id[i], b = particles.id[nl_.nbr[k]];
-      const double sign = a > b ? -1.0 : 1.0;   // saved from the lower id's side
-      if (a > b) std::swap(a, b);
-      out.push_back({a, b, sign * shear_[k], need_roll_ ? Vec3(sign * roll_[k]) : Vec3::Zero(),
-                     need_flags_ ? flags_[k] : (unsigned char)0, need_flags_ ? jkr_s_[k] : 0.0f});
+      if (!touching_[k] && pl.empty(pairs_[k])) continue;
+      const Id a = particles.id[i], b = particles.id[nl_.nbr[k]];
+      e.push_back({std::min(a, b), std::max(a, b), walls.size(), k, a > b});
     }
   for (std::size_t wi = 0; wi < wall_lists_.size(); ++wi) {
     const auto& L = wall_lists_[wi];
     for (std::size_t k = 0; k < L.particle.size(); ++k)
-      if (L.shear[k].squaredNorm() > 0 || L.flags[k] || L.roll[k].squaredNorm() > 0)
-        out.push_back({particles.id[L.particle[k]], -1 - static_cast<Id>(wi), L.shear[k], L.roll[k], L.flags[k], 0.0f});
+      if (!L.history.layout().empty(L.history[k]))
+        e.push_back({particles.id[L.particle[k]], -1 - static_cast<Id>(wi), wi, k, false});
   }
-  std::sort(out.begin(), out.end(), [](const SavedContact& p, const SavedContact& q) {
-    return p.a != q.a ? p.a < q.a : p.b < q.b;
-  });
+  std::sort(e.begin(), e.end(), [](const Entry& p, const Entry& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; });
+  SavedContacts out;
+  out.records = HistoryStore(pl);
+  out.records.reserve(e.size());
+  out.ids.reserve(e.size());
+  std::vector<HistoryMap> from_wall;
+  for (const auto& L : wall_lists_) from_wall.emplace_back(L.history.layout(), pl);
+  for (const Entry& c : e) {
+    out.ids.push_back({c.a, c.b});
+    std::byte* r = out.records.append();
+    if (c.wall == walls.size()) pl.copy(pairs_[c.k], r, c.flip);
+    else from_wall[c.wall].copy(wall_lists_[c.wall].history[c.k], r, false);
+  }
   return out;
 }
 
-void Simulation::restore_contacts(const std::vector<SavedContact>& c) {
+void Simulation::restore_contacts(const SavedContacts& c) {
   if (!initialized_) fail("restore_contacts: initialize() first");
+  if (c.records.size() != c.ids.size()) fail("restore_contacts: " + std::to_string(c.ids.size()) + " contacts with " +
+                                             std::to_string(c.records.size()) + " history records");
   const std::size_t n = particles.size();
   std::vector<std::pair<Id, Index>> by_id(n);
   for (std::size_t i = 0; i < n; ++i) by_id[i] = {particles.id[i], static_cast<Index>(i)};
@@ -96,42 +114,31 @@ void Simulation::restore_contacts(const std::vector<SavedContact>& c) {
     if (it == by_id.end() || it->first != id) fail("checkpoint contact refers to unknown particle id " + std::to_string(id));
     return it->second;
   };
-  std::fill(shear_.begin(), shear_.end(), Vec3::Zero());
+  // the saved records by slot name into the pair and wall layouts (refuses a slot it cannot place)
+  const HistoryMap to_pair(c.records.layout(), pairs_.layout());
+  std::vector<HistoryMap> to_wall;
+  for (const auto& L : wall_lists_) to_wall.emplace_back(c.records.layout(), L.history.layout());
+  pairs_.zero_all();
   std::fill(touching_.begin(), touching_.end(), 0);
-  std::fill(roll_.begin(), roll_.end(), Vec3::Zero());
-  std::fill(flags_.begin(), flags_.end(), 0);
-  std::fill(jkr_s_.begin(), jkr_s_.end(), 0.0f);
-  for (auto& L : wall_lists_) {
-    std::fill(L.shear.begin(), L.shear.end(), Vec3::Zero());
-    std::fill(L.roll.begin(), L.roll.end(), Vec3::Zero());
-    std::fill(L.flags.begin(), L.flags.end(), 0);
-  }
-  for (const auto& s : c) {
+  for (auto& L : wall_lists_) L.history.zero_all();
+  for (std::size_t m = 0; m < c.size(); ++m) {
+    const SavedContacts::Ids& s = c.ids[m];
     if (s.b < 0) {
       const std::size_t wi = static_cast<std::size_t>(-1 - s.b);
       if (wi >= wall_lists_.size()) fail("checkpoint contact refers to unknown wall");
       auto& L = wall_lists_[wi];
       const Index i = index_of(s.a);
       for (std::size_t k = 0; k < L.particle.size(); ++k)
-        if (L.particle[k] == i) {
-          L.shear[k] = s.shear;
-          L.roll[k] = s.roll;
-          L.flags[k] = s.flags;
-        }
+        if (L.particle[k] == i) to_wall[wi].copy(c.records[m], L.history[k], false);
       continue;
     }
     Index i = index_of(s.a), j = index_of(s.b);
-    const double sign = i > j ? -1.0 : 1.0;
+    const bool flip = i > j;
     if (i > j) std::swap(i, j);
     for (std::uint32_t k = nl_.offset[i]; k < nl_.offset[i + 1]; ++k)
       if (nl_.nbr[k] == j) {
-        shear_[k] = sign * s.shear;
+        to_pair.copy(c.records[m], pairs_[k], flip);
         touching_[k] = 1;
-        if (need_roll_) roll_[k] = sign * s.roll;
-        if (need_flags_) {
-          flags_[k] = s.flags;
-          jkr_s_[k] = s.jkr_s;
-        }
       }
   }
 }

@@ -155,10 +155,7 @@ void remove_particles(dem::Simulation& sim, const std::vector<char>& drop) {
   for (std::size_t i = 0; i < drop.size(); ++i)
     if (!drop[i]) s.x_build[k++] = s.x_build[i];
   s.x_build.resize(k);
-  std::vector<dem::Simulation::SavedContact> keep;
-  for (const auto& c : s.contacts)
-    if (!is_gone(c.a) && !is_gone(c.b)) keep.push_back(c);
-  s.contacts = std::move(keep);
+  s.contacts.keep_if([&](const dem::SavedContacts::Ids& c) { return !is_gone(c.a) && !is_gone(c.b); });
   sim.restore(std::move(s));
 }
 

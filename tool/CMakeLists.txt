@@ -6,7 +6,8 @@ add_library(trench_tool STATIC
   contact_finder.cpp
   ridger.cpp
   shovel.cpp
-  tool_contact.cpp)
+  tool_contact.cpp
+  tool_contact_state.cpp)
 target_include_directories(trench_tool PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trench_tool PUBLIC trench_dem Eigen3::Eigen PRIVATE assimp::assimp CGAL::CGAL)
 

@@ -31,53 +31,6 @@ void add_layer(std::vector<LayerLoad>& v, int layer, const Vec3& f, const Vec3& 
   v.push_back(l);
 }
 
-struct Out {
-  std::string b;
-  template <class T>
-  void pod(const T& v) {
-    b.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
-  void vec(const Vec3& v) {
-    for (int k = 0; k < 3; ++k) pod(v[k]);
-  }
-  void load(const ToolLoad& L) {
-    for (const Vec3* v : {&L.force, &L.moment, &L.normal_elastic, &L.normal_damping, &L.tangential}) vec(*v);
-    for (std::size_t n : {L.contacts, L.particles_touching, L.particles_near, L.tunnelled}) pod<std::uint64_t>(n);
-  }
-};
-struct In {
-  const std::string& b;
-  std::size_t pos = 0;
-  template <class T>
-  T pod() {
-    if (pos + sizeof(T) > b.size()) throw std::runtime_error("tool contact state: truncated");
-    T v;
-    std::memcpy(&v, b.data() + pos, sizeof v);
-    pos += sizeof v;
-    return v;
-  }
-  Vec3 vec() {
-    Vec3 v;
-    for (int k = 0; k < 3; ++k) {
-      v[k] = pod<double>();
-      if (!std::isfinite(v[k])) throw std::runtime_error("tool contact state: a non-finite value");
-    }
-    return v;
-  }
-  std::size_t count(std::size_t per_item) {
-    const auto n = pod<std::uint64_t>();
-    if (per_item == 0 || n > (b.size() - pos) / per_item) throw std::runtime_error("tool contact state: corrupt length");
-    return static_cast<std::size_t>(n);
-  }
-  ToolLoad load() {
-    ToolLoad L;
-    for (Vec3* v : {&L.force, &L.moment, &L.normal_elastic, &L.normal_damping, &L.tangential}) *v = vec();
-    for (std::size_t* n : {&L.contacts, &L.particles_touching, &L.particles_near, &L.tunnelled})
-      *n = static_cast<std::size_t>(pod<std::uint64_t>());
-    return L;
-  }
-};
-constexpr std::uint64_t kToolStateMagic = 0x3154434154434f54ULL;   // "TOTCATC1"
 }  // namespace
 
 ToolContact::ToolContact(TriangleMesh mesh, int material) : finder_(std::move(mesh)), material_(material) {
@@ -122,6 +75,7 @@ bool ToolContact::tool_moved_beyond_half_skin(double skin) const {
 
 void ToolContact::build_candidates(const dem::Simulation& sim) {
   const auto t0 = std::chrono::steady_clock::now();
+  use_layout(sim);
   const dem::ParticleStore& P = sim.particles;
   const std::size_t n = P.size();
   double rmax = 0;
@@ -138,6 +92,7 @@ void ToolContact::build_candidates(const dem::Simulation& sim) {
   std::vector<Entry> entries;
   std::vector<int> cand;
   std::vector<Hist> hist;
+  dem::HistoryStore rec(hist_rec_.layout());
   std::vector<int> tmp;
   const Pose inv = pose_.inverse();
   for (std::size_t i = 0; i < n; ++i) {
@@ -157,6 +112,7 @@ void ToolContact::build_candidates(const dem::Simulation& sim) {
     if (it != old.end() && it->first == e.id) {
       const Entry& o = entries_[it->second];
       hist.insert(hist.end(), hist_.begin() + o.hist_begin, hist_.begin() + o.hist_end);
+      for (std::uint32_t h = o.hist_begin; h < o.hist_end; ++h) rec.append(hist_rec_[h]);
       e.hist_end = static_cast<std::uint32_t>(hist.size());
     }
     entries.push_back(e);
@@ -165,6 +121,7 @@ void ToolContact::build_candidates(const dem::Simulation& sim) {
   entries_ = std::move(entries);
   cand_ = std::move(cand);
   hist_ = std::move(hist);
+  hist_rec_ = std::move(rec);
   pose_build_ = pose_;
   reach_build_ = reach;
   rmax_build_ = rmax;
@@ -178,6 +135,13 @@ void ToolContact::evaluate_chunk(dem::Simulation& sim, std::size_t e0, std::size
   out.load = ToolLoad{};
   out.layers.clear();
   out.hist.clear();
+  const dem::HistoryLayout& hl = hist_rec_.layout();
+  if (out.rec.layout() == hl) out.rec.clear();
+  else out.rec = dem::HistoryStore(hl);
+  dem::HistoryStore scratch(hl);   // the record of the contact being evaluated
+  scratch.assign(1);
+  std::byte* const rec = scratch[0];
+  const dem::HistoryOffsets hoff = hl.offsets();
   out.count.assign(e1 - e0, 0);
   const Pose inv = pose_.inverse();
   const Eigen::Matrix3d Rw = pose_.linear();
@@ -274,19 +238,14 @@ void ToolContact::evaluate_chunk(dem::Simulation& sim, std::size_t e0, std::size
       const Vec3 wr = wi - omega_;
       g.w_roll = wr - wr.dot(g.n) * g.n;
       g.I_roll = Ii + mi * li * li;
-      Hist hs;
-      hs.key = c.feature;
-      hs.point = c.point;
-      if (u.old >= 0) {
-        hs.shear = hist_[u.old].shear;
-        hs.roll = hist_[u.old].roll;
-        hs.flags = hist_[u.old].flags;
-      }
-      dem::ContactHistory h{&hs.shear, &hs.roll, &hs.flags};
+      if (u.old >= 0) hl.copy(hist_rec_[u.old], rec, false);
+      else hl.zero(rec);
+      const dem::ContactHistory h{rec, hoff};
       dem::ContactOutput o;
       dem::evaluate_contact(g, law, h, o);
-      if (o.touching || hs.flags) {
-        out.hist.push_back(hs);
+      if (o.touching || !hl.empty(rec)) {
+        out.hist.push_back({c.feature, c.point});
+        out.rec.append(rec);
         ++out.count[k - e0];
       }
       if (!o.touching) continue;
@@ -311,7 +270,18 @@ void ToolContact::evaluate_chunk(dem::Simulation& sim, std::size_t e0, std::size
   }
 }
 
+void ToolContact::use_layout(const dem::Simulation& sim) {
+  const dem::HistoryLayout& want = sim.wall_layout();
+  if (hist_rec_.layout() == want) return;
+  const dem::HistoryMap map(hist_rec_.layout(), want);
+  dem::HistoryStore r(want);
+  r.assign(hist_rec_.size());
+  for (std::size_t k = 0; k < hist_rec_.size(); ++k) map.copy(hist_rec_[k], r[k], false);
+  hist_rec_ = std::move(r);
+}
+
 void ToolContact::compute(dem::Simulation& sim) {
+  use_layout(sim);
   bool need = !built_;
   if (!need)
     for (const Entry& e : entries_)
@@ -339,6 +309,7 @@ void ToolContact::compute(dem::Simulation& sim) {
   load_.particles_near = ne;
   std::vector<LayerLoad> layers;
   std::vector<Hist> hist;
+  dem::HistoryStore rec(hist_rec_.layout());
   for (int c = 0; c < nt; ++c) {
     const Partial& p = parts_[c];
     load_.force += p.load.force;
@@ -367,6 +338,7 @@ void ToolContact::compute(dem::Simulation& sim) {
       Entry& e = entries_[e0 + k];
       e.hist_begin = static_cast<std::uint32_t>(hist.size());
       hist.insert(hist.end(), p.hist.begin() + h, p.hist.begin() + h + p.count[k]);
+      for (std::size_t m = h; m < h + p.count[k]; ++m) rec.append(p.rec[m]);
       h += p.count[k];
       e.hist_end = static_cast<std::uint32_t>(hist.size());
     }
@@ -374,116 +346,15 @@ void ToolContact::compute(dem::Simulation& sim) {
   std::sort(layers.begin(), layers.end(), [](const LayerLoad& a, const LayerLoad& b) { return a.layer < b.layer; });
   layers_ = std::move(layers);
   hist_ = std::move(hist);
+  hist_rec_ = std::move(rec);
 }
 
 std::vector<ToolContactState> ToolContact::contact_states() const {
   std::vector<ToolContactState> s;
   for (const Entry& e : entries_)
     for (std::uint32_t h = e.hist_begin; h < e.hist_end; ++h)
-      s.push_back({e.id, hist_[h].key, hist_[h].shear, hist_[h].roll, hist_[h].flags});
+      s.push_back({e.id, hist_[h].key, h});
   return s;
-}
-
-std::string ToolContact::serialize_state() const {
-  Out o;
-  o.pod(kToolStateMagic);
-  o.pod<std::uint8_t>(built_ ? 1 : 0);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) o.pod(pose_build_.matrix()(r, c));
-  o.pod(reach_build_);
-  o.pod(rmax_build_);
-  o.pod<std::uint64_t>(entries_.size());
-  for (const Entry& e : entries_) {
-    o.pod<std::int64_t>(e.i);
-    o.pod<std::int64_t>(e.id);
-    for (std::uint32_t v : {e.cand_begin, e.cand_end, e.hist_begin, e.hist_end}) o.pod(v);
-  }
-  o.pod<std::uint64_t>(cand_.size());
-  for (int c : cand_) o.pod<std::int32_t>(c);
-  o.pod<std::uint64_t>(hist_.size());
-  for (const Hist& h : hist_) {
-    o.pod<std::uint8_t>(static_cast<std::uint8_t>(h.key.type));
-    o.pod<std::int32_t>(h.key.a);
-    o.pod<std::int32_t>(h.key.b);
-    o.vec(h.shear);
-    o.vec(h.roll);
-    o.vec(h.point);
-    o.pod(h.flags);
-  }
-  o.load(load_);
-  o.pod<std::uint64_t>(layers_.size());
-  for (const LayerLoad& l : layers_) {
-    o.pod<std::int32_t>(l.layer);
-    o.vec(l.force);
-    o.vec(l.moment);
-    o.pod<std::uint64_t>(l.contacts);
-  }
-  o.pod(builds_);
-  o.pod(motion_builds_);
-  return o.b;
-}
-
-void ToolContact::restore_state(const std::string& s) {
-  In in{s};
-  if (in.pod<std::uint64_t>() != kToolStateMagic) throw std::runtime_error("tool contact state: not a tool contact state");
-  const bool built = in.pod<std::uint8_t>() != 0;
-  Pose pb = Pose::Identity();
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 4; ++c) pb.matrix()(r, c) = in.pod<double>();
-  if (!pb.matrix().allFinite()) throw std::runtime_error("tool contact state: a non-finite build pose");
-  const double reach = in.pod<double>(), rmax = in.pod<double>();
-  std::vector<Entry> entries(in.count(32));
-  for (Entry& e : entries) {
-    e.i = static_cast<dem::Index>(in.pod<std::int64_t>());
-    e.id = static_cast<dem::Id>(in.pod<std::int64_t>());
-    e.cand_begin = in.pod<std::uint32_t>();
-    e.cand_end = in.pod<std::uint32_t>();
-    e.hist_begin = in.pod<std::uint32_t>();
-    e.hist_end = in.pod<std::uint32_t>();
-  }
-  std::vector<int> cand(in.count(4));
-  const int ntri = static_cast<int>(finder_.mesh().size());
-  for (int& c : cand) {
-    c = in.pod<std::int32_t>();
-    if (c < 0 || c >= ntri) throw std::runtime_error("tool contact state: a candidate triangle not in the mesh");
-  }
-  std::vector<Hist> hist(in.count(9 + 72 + 1));
-  for (Hist& h : hist) {
-    const auto t = in.pod<std::uint8_t>();
-    if (t > static_cast<std::uint8_t>(FeatureType::Vertex)) throw std::runtime_error("tool contact state: bad feature type");
-    h.key.type = static_cast<FeatureType>(t);
-    h.key.a = in.pod<std::int32_t>();
-    h.key.b = in.pod<std::int32_t>();
-    h.shear = in.vec();
-    h.roll = in.vec();
-    h.point = in.vec();
-    h.flags = in.pod<unsigned char>();
-  }
-  for (const Entry& e : entries)
-    if (e.cand_begin > e.cand_end || e.cand_end > cand.size() || e.hist_begin > e.hist_end || e.hist_end > hist.size() ||
-        e.i < 0)
-      throw std::runtime_error("tool contact state: an entry's ranges are out of bounds");
-  const ToolLoad load = in.load();
-  std::vector<LayerLoad> layers(in.count(4 + 48 + 8));
-  for (LayerLoad& l : layers) {
-    l.layer = in.pod<std::int32_t>();
-    l.force = in.vec();
-    l.moment = in.vec();
-    l.contacts = static_cast<std::size_t>(in.pod<std::uint64_t>());
-  }
-  const auto builds = in.pod<long long>(), motion_builds = in.pod<long long>();
-  if (in.pos != s.size()) throw std::runtime_error("tool contact state: trailing bytes");
-  built_ = built;
-  pose_build_ = pb;
-  reach_build_ = reach;
-  rmax_build_ = rmax;
-  entries_ = std::move(entries);
-  cand_ = std::move(cand);
-  hist_ = std::move(hist);
-  load_ = load;
-  layers_ = std::move(layers);
-  builds_ = builds;
-  motion_builds_ = motion_builds;
 }
 
 }  // namespace tool

@@ -35,7 +35,8 @@
 //   v_rel = v_i + w_i x (p - x_i) - (v_tool + w_tool x (p - x_ref)),
 // rolling from w_i - w_tool without its normal part, I_roll = I_i + m_i li^2.
 //
-// HISTORY (tangential spring, rolling spring, JKR flag) is kept per (particle id, feature key),
+// HISTORY (one record of the simulation's wall layout, dem/history.hpp: the slots of the terms
+// that can act, without warm starts, as for a wall) is kept per (particle id, feature key),
 // carried from step to step and across neighbour rebuilds and re-sorts (matched by particle id,
 // so a re-sort only renumbers), and dropped when the contact ends. When a particle's contact
 // moves from one feature to an adjacent one (face -> edge of the same flat region or over a
@@ -86,12 +87,12 @@ struct LayerLoad {
   std::size_t contacts = 0;
 };
 
-/// One contact's carried state (tests and checkpoints).
+/// One contact's carried state (tests and checkpoints): its history is record `record` of
+/// ToolContact::history().
 struct ToolContactState {
   dem::Id particle;
   FeatureKey feature;
-  Vec3 shear, roll;
-  unsigned char flags;
+  std::size_t record;
 };
 
 class ToolContact {
@@ -133,6 +134,8 @@ class ToolContact {
   long long motion_builds() const { return motion_builds_; }
   /// Carried contact states after the last evaluation, ordered by near-particle entry.
   std::vector<ToolContactState> contact_states() const;
+  /// Their history records (ToolContactState::record), by slot name through the layout.
+  const dem::HistoryStore& history() const { return hist_rec_; }
   double last_build_seconds() const { return build_seconds_; }
 
   /// The provider's body: (re)builds candidates if due, then computes and adds the contact
@@ -164,20 +167,22 @@ class ToolContact {
     std::uint32_t cand_begin, cand_end;   // into cand_
     std::uint32_t hist_begin, hist_end;   // into hist_
   };
-  struct Hist {
+  struct Hist {                // a carried contact; its record is hist_rec_[same index]
     FeatureKey key;
-    Vec3 shear = Vec3::Zero(), roll = Vec3::Zero();
     Vec3 point = Vec3::Zero();   // contact point, tool frame, for history hand-over
-    unsigned char flags = 0;
   };
   struct Partial {            // per-chunk sums
     ToolLoad load;
     std::vector<LayerLoad> layers;
     std::vector<Hist> hist;
+    dem::HistoryStore rec;               // the records of hist
     std::vector<std::uint32_t> count;    // contacts kept per entry of the chunk
   };
 
   bool tool_moved_beyond_half_skin(double skin) const;
+  // The records in the simulation's wall layout (moved by slot name when it differs: after a
+  // restore of a state saved under another layout, or before the simulation was set up).
+  void use_layout(const dem::Simulation& sim);
   void evaluate_chunk(dem::Simulation& sim, std::size_t e0, std::size_t e1, Partial& out) const;
 
   MeshContactFinder finder_;
@@ -194,6 +199,7 @@ class ToolContact {
   std::vector<Entry> entries_;
   std::vector<int> cand_;
   std::vector<Hist> hist_;
+  dem::HistoryStore hist_rec_;
   std::vector<Partial> parts_;
   ToolLoad load_;
   std::vector<LayerLoad> layers_;

@@ -174,12 +174,13 @@ inline constexpr ParamSpec kBondV2Params[] = {
      .get = [](const InteractionParams& p) { return p.bond.strength_spread; },
      .set = [](InteractionParams& p, double v) { p.bond.strength_spread = v; }},
 };
-inline constexpr const char* kBondV2History[] = {"axis (Vec3, -)", "Fn (Vec3, N)", "Ft (Vec3, N)", "Mn (Vec3, N m)",
+inline constexpr const char* kBondV2State[] = {"axis (Vec3, -)", "Fn (Vec3, N)", "Ft (Vec3, N)", "Mn (Vec3, N m)",
                                                  "Mt (Vec3, N m)"};
 inline constexpr TermDecl kBondV2{
-    "bond", "bonding_v2", "dem/terms/bond_v2.hpp", kBondV2Params, kBondV2History, {},
+    "bond", "bonding_v2", "dem/terms/bond_v2.hpp", kBondV2Params, {}, {},
     "Potyondy & Cundall 2004 parallel bond; paper Eq. (3)-(10): dFn = -v_n S_n A dt, dFt = -v_t S_t A dt, "
     "dMn = -w_n S_t J dt, dMt = -w_t S_n J/2 dt, A = pi R_b^2, J = pi R_b^4/2; break at "
-    "sigma_max < Fn/A + 2 Mt R_b/J or tau_max < Ft/A + Mn R_b/J"};
+    "sigma_max < Fn/A + 2 Mt R_b/J or tau_max < Ft/A + Mn R_b/J",
+    kBondV2State};
 
 }  // namespace dem::terms

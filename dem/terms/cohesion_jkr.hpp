@@ -15,7 +15,10 @@
 // that it converges monotonically to the stable branch. The tests hold the two together.
 // Friction and rolling are limited by |F + 2 f_c| (Thornton & Yin 1991), which is >= 0 on the
 // stable branch.
-// Parameters: gamma [J/m^2] (pair), E* [Pa].  History: flags bit 0 (adhesive contact established).
+// Parameters: gamma [J/m^2] (pair), E* [Pa].  History: flags (byte; bit 0: adhesive contact
+// established) and jkr_s (float, m^0.5: sqrt of the last step's contact radius, 0 = none; the warm
+// start of the contact-radius solve, kept by the pair list only: stored as a float, a start needs no
+// more and the rounding is part of the trajectory).
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -29,6 +32,10 @@ namespace dem::terms {
 
 struct CohesionJkr {
   static constexpr unsigned char kEstablished = 1;
+
+  // its history slots (null where the term cannot act; the warm start also where the store keeps none)
+  static unsigned char* flags(const ContactHistory& h) { return h.get<unsigned char>(HistoryKey::flags); }
+  static float* warm_start(const ContactHistory& h) { return h.get<float>(HistoryKey::jkr_s); }
 
   static double pull_off_force(double R, double gamma) { return 3.0 * std::numbers::pi * gamma * R; }
   // Magnitude of the critical negative overlap.
@@ -141,7 +148,15 @@ inline constexpr ParamSpec kCohesionJkrParams[] = {
      .get = [](const InteractionParams& p) { return p.surface_energy; },
      .set = [](InteractionParams& p, double v) { p.surface_energy = v; }},
 };
-inline constexpr const char* kCohesionJkrHistory[] = {"flags.bit0 (adhesive contact established)"};
+inline constexpr HistorySlotDecl kCohesionJkrHistory[] = {
+    {.key = HistoryKey::flags, .name = "flags", .type = HistoryType::Byte, .unit = "-",
+     .meaning = "bit 0: adhesive contact established"},
+    {.key = HistoryKey::jkr_s, .name = "jkr_s", .type = HistoryType::Float, .unit = "m^0.5",
+     .meaning = "sqrt of the last step's contact radius (warm start of the solve; 0: none)", .warm_start = true,
+     .nonnegative = true},
+};
+static_assert(kCohesionJkrHistory[0].type == history_type<unsigned char> &&   // flags()
+              kCohesionJkrHistory[1].type == history_type<float>);           // warm_start()
 inline constexpr TermDecl kCohesionJkr{"cohesion", "jkr", "dem/terms/cohesion_jkr.hpp", kCohesionJkrParams,
                                        kCohesionJkrHistory, {},
                                        "Johnson, Kendall & Roberts 1971; paper Eq. (1)-(2): f_c = 3 pi gamma R*, "

@@ -2,17 +2,20 @@
 // What a contact term declares about itself (issue #22, "terms own their parameters"): its slot and
 // model, its parameters (the case-file key, unit, meaning, default, valid range with the words of
 // what is expected, the rule that mixes two layers' values, and where the value lives in
-// InteractionParams), its history and what it cannot be combined with. Each term file in dem/terms/
-// holds one `inline constexpr TermDecl`; dem/terms/registry.cpp lists them, one row each, and
-// everything that reads, checks, mixes or writes interaction parameters goes through that list
-// (case_io/interaction_reader.cpp, dem::mix_interactions, the soil bin's summary, calibration keys).
+// InteractionParams), its per-contact history slots (dem/history.hpp) and what it cannot be
+// combined with. Each term file in dem/terms/ holds one `inline constexpr TermDecl`;
+// dem/terms/registry.cpp lists them, one row each, and everything that reads, checks, mixes or
+// writes interaction parameters goes through that list (case_io/interaction_reader.cpp,
+// dem::mix_interactions, the soil bin's summary, calibration keys); the history layouts of the
+// simulation and the tool are built from the declared slots (dem::HistoryLayout::for_laws).
 //
-// Nothing here is used by the contact kernel: the kernel reads the resolved ContactLaw only.
+// The contact kernel reads the resolved ContactLaw and, by key, its history slots.
 #include <cmath>
 #include <limits>
 #include <span>
 #include <string>
 
+#include "dem/history.hpp"
 #include "dem/material.hpp"
 
 namespace dem::terms {
@@ -97,9 +100,12 @@ struct TermDecl {
   const char* model;
   const char* header;   // the file that implements it
   std::span<const ParamSpec> params;
-  std::span<const char* const> history;    // history slots by name (ContactHistory, dem/bonds.hpp)
+  // its per-contact history slots (dem/history.hpp: placed in every contact's record where the
+  // term can act, read by the term through ContactHistory)
+  std::span<const HistorySlotDecl> history;
   std::span<const char* const> excludes;   // "slot:model" entries it cannot be combined with
   const char* source;   // paper / manual and equation
+  std::span<const char* const> bond_state = {};   // what a bond keeps per bond (dem/bonds.hpp)
 };
 
 }  // namespace dem::terms

@@ -4,7 +4,7 @@
 //   k_r = 2.25 S_n mu_r^2 R*^2 [N m/rad];  M^k <- M^k - k_r w_roll dt, |M^k| <= mu_r R* load;
 //   M^d = -eta_r 2 sqrt(I_roll k_r) w_roll while the spring is not fully mobilised (else 0);
 //   the spring torque is kept in the current tangent plane (length kept, like the shear spring).
-// Parameters: mu_r [-], eta_r [-].  History: roll (Vec3, N m).
+// Parameters: mu_r [-], eta_r [-].  History: roll (Vec3, N m; seen from the pair's first particle).
 #include <cmath>
 
 #include "dem/contact_geometry.hpp"
@@ -14,6 +14,11 @@
 namespace dem::terms {
 
 struct RollingEpsd {
+  // its history slot (null where the term cannot act)
+  static Vec3* spring(const ContactHistory& h) { return h.get<Vec3>(HistoryKey::roll); }
+  static void clear(const ContactHistory& h) {
+    if (Vec3* m = spring(h)) m->setZero();
+  }
   static void torque(const ContactGeometry& g, const ContactLaw& L, const NormalResult& nr, Vec3& Mk,
                      ContactOutput& out) {
     const double kr = 2.25 * nr.S_n * L.mu_r * L.mu_r * g.R * g.R;
@@ -46,7 +51,11 @@ inline constexpr ParamSpec kRollingEpsdParams[] = {
      .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.rolling_damping; },
      .set = [](InteractionParams& p, double v) { p.rolling_damping = v; }},
 };
-inline constexpr const char* kRollingEpsdHistory[] = {"roll (Vec3, N m)"};
+inline constexpr HistorySlotDecl kRollingEpsdHistory[] = {
+    {.key = HistoryKey::roll, .name = "roll", .type = HistoryType::Vec3, .unit = "N m",
+     .meaning = "rolling spring torque M^k", .negate_on_swap = true},
+};
+static_assert(kRollingEpsdHistory[0].type == history_type<Vec3>);   // spring()
 inline constexpr const char* kRollingEpsdExcludes[] = {"rolling:constant_torque"};
 inline constexpr TermDecl kRollingEpsd{"rolling", "elastic_plastic", "dem/terms/rolling_epsd.hpp", kRollingEpsdParams,
                                        kRollingEpsdHistory, kRollingEpsdExcludes,

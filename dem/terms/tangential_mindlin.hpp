@@ -6,7 +6,7 @@
 // tangent plane (keeping its length, so rigid rotation of the pair does not change it), then
 // grows by v_t dt. At the cap the force is scaled to mu_s * load and xi is reset to the spring
 // displacement consistent with the capped force (slip).
-// Parameters: G* [Pa], mu_s [-].  History: shear (Vec3, m).
+// Parameters: G* [Pa], mu_s [-].  History: shear (Vec3, m; seen from the pair's first particle).
 #include <cmath>
 
 #include "dem/contact_geometry.hpp"
@@ -17,6 +17,11 @@
 namespace dem::terms {
 
 struct TangentialMindlin {
+  // its history slot (null where the term cannot act)
+  static Vec3* spring(const ContactHistory& h) { return h.get<Vec3>(HistoryKey::shear); }
+  static void clear(const ContactHistory& h) {
+    if (Vec3* xi = spring(h)) xi->setZero();
+  }
   static Vec3 force(const ContactGeometry& g, const ContactLaw& L, const NormalResult& nr, Vec3& xi) {
     const double S_t = 8.0 * L.G_star * nr.a;
     const double xn = xi.dot(g.n);
@@ -43,7 +48,11 @@ inline constexpr ParamSpec kTangentialMindlinParams[] = {
      .lo = {0.0, true}, .mix = Mix::Arithmetic, .get = [](const InteractionParams& p) { return p.static_friction; },
      .set = [](InteractionParams& p, double v) { p.static_friction = v; }},
 };
-inline constexpr const char* kTangentialMindlinHistory[] = {"shear (Vec3, m)"};
+inline constexpr HistorySlotDecl kTangentialMindlinHistory[] = {
+    {.key = HistoryKey::shear, .name = "shear", .type = HistoryType::Vec3, .unit = "m",
+     .meaning = "accumulated tangential spring displacement xi", .negate_on_swap = true},
+};
+static_assert(kTangentialMindlinHistory[0].type == history_type<Vec3>);   // spring()
 inline constexpr TermDecl kTangentialMindlin{"tangential", "mindlin", "dem/terms/tangential_mindlin.hpp",
                                              kTangentialMindlinParams, kTangentialMindlinHistory, {},
                                              "Mindlin 1949; EDEM: S_t = 8 G* sqrt(R* delta), |F_t| <= mu_s F_n"};

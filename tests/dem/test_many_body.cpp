@@ -156,7 +156,7 @@ TEST_CASE("Contact history survives rebuilds and Morton re-sorting", "[dem][neig
     REQUIRE(s.rebuilds > 20);
     REQUIRE(s.contact_count() == 60);   // every pair still adheres
     std::size_t loaded = 0;
-    for (const auto& x : s.pair_shear()) loaded += x.norm() > 0;
+    for (std::size_t k = 0; k < s.pair_history().size(); ++k) loaded += s.pair_history().value<Vec3>(k, "shear").norm() > 0;
     REQUIRE(loaded == 60);              // and every one carries a tangential spring
     h.push_back(fixtures::hash_state(s));
   }
@@ -182,13 +182,15 @@ TEST_CASE("Particles removed and added between steps keep the survivors' contact
   s.step();
   auto after = s.save_contacts();
   std::size_t kept = 0, expected = 0;
-  for (const auto& c : before) {
-    if (c.b < 0 || c.a % 5 == 0 || c.b % 5 == 0 || c.shear.norm() == 0) continue;
+  for (std::size_t m = 0; m < before.size(); ++m) {
+    const auto& c = before.ids[m];
+    const Vec3 cs = before.records.value<Vec3>(m, "shear");
+    if (c.b < 0 || c.a % 5 == 0 || c.b % 5 == 0 || cs.norm() == 0) continue;
     ++expected;
-    for (const auto& d : after)
-      if (d.a == c.a && d.b == c.b) {
+    for (std::size_t q = 0; q < after.size(); ++q)
+      if (after.ids[q].a == c.a && after.ids[q].b == c.b) {
         // one more step of sliding: the spring changed a little, not reset
-        if ((d.shear - c.shear).norm() < 0.5 * c.shear.norm()) ++kept;
+        if ((after.records.value<Vec3>(q, "shear") - cs).norm() < 0.5 * cs.norm()) ++kept;
         break;
       }
   }

@@ -281,7 +281,8 @@ SlopeRun run_slope(bool resort) {
     if (resort && k % 7 == 3) s.invalidate_lists();
     s.step();
     out.tool_force.push_back(tc.load().force);
-    for (const auto& c : tc.contact_states()) out.max_shear = std::max(out.max_shear, c.shear.norm());
+    for (const auto& c : tc.contact_states())
+      out.max_shear = std::max(out.max_shear, tc.history().value<Vec3>(c.record, "shear").norm());
   }
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     out.state[s.particles.id[i]] = {s.particles.x[i], s.particles.v[i], s.particles.w[i]};
