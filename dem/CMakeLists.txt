@@ -4,7 +4,11 @@ add_library(trench_dem STATIC
   walls.cpp
   neighbor.cpp
   timestep.cpp
+  history.cpp
   simulation.cpp
+  simulation_rebuild.cpp
+  simulation_forces.cpp
+  simulation_state.cpp
   checkpoint.cpp
   random.cpp
   terms/damping_tsuji.cpp

@@ -31,20 +31,16 @@ void remove_walls(dem::Simulation& sim, const std::vector<int>& drop) {
     base.push_back(st.wall_base[k]);
     shift.push_back(st.wall_shift[k]);
   }
-  std::vector<dem::Simulation::SavedContact> keep;
-  for (auto c : st.contacts) {
-    if (c.b < 0) {
-      const long long ni = new_index[static_cast<std::size_t>(-1 - c.b)];
-      if (ni < 0) continue;
-      c.b = -1 - ni;
-    }
-    keep.push_back(c);
-  }
+  // wall contacts of the walls that go are dropped; the others follow their wall's new index
+  st.contacts.keep_if([&](const dem::SavedContacts::Ids& c) {
+    return c.b >= 0 || new_index[static_cast<std::size_t>(-1 - c.b)] >= 0;
+  });
+  for (auto& c : st.contacts.ids)
+    if (c.b < 0) c.b = -1 - new_index[static_cast<std::size_t>(-1 - c.b)];
   sim.walls = std::move(walls);
   st.wall_point = std::move(point);
   st.wall_base = std::move(base);
   st.wall_shift = std::move(shift);
-  st.contacts = std::move(keep);
   sim.restore(std::move(st));
 }
 }  // namespace

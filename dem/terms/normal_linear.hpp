@@ -63,10 +63,11 @@ inline constexpr ParamSpec kNormalLinearParams[] = {
      .set = stored_set<"normal_stiffness">, .required = true},
 };
 inline constexpr const char* kNormalLinearExcludes[] = {"cohesion:jkr"};
-inline constexpr TermDecl kNormalLinear{"normal", "linear_spring_dashpot", "dem/terms/normal_linear.hpp",
-                                        kNormalLinearParams, {}, kNormalLinearExcludes,
-                                        "Cundall & Strack 1979: F = k_n delta - c v_n, c = 2 zeta sqrt(m* k_n), "
-                                        "zeta = -ln e / sqrt(ln^2 e + pi^2); t_c = pi / omega_d",
-                                        &kNormalLinearHooks};
+inline constexpr TermDecl kNormalLinear{
+    .slot = "normal", .model = "linear_spring_dashpot", .header = "dem/terms/normal_linear.hpp",
+    .params = kNormalLinearParams, .excludes = kNormalLinearExcludes,
+    .source = "Cundall & Strack 1979: F = k_n delta - c v_n, c = 2 zeta sqrt(m* k_n), "
+              "zeta = -ln e / sqrt(ln^2 e + pi^2); t_c = pi / omega_d",
+    .hooks = &kNormalLinearHooks};
 
 }  // namespace dem::terms
