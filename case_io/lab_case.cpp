@@ -98,6 +98,18 @@ void checked(TableReader& r, F&& f) {
   }
 }
 
+// The box specimen's servo, consolidation and relaxation keys, shared by [lab.shear] and
+// [lab.tension] (lab/specimen.hpp).
+template <class TestSpec>
+void read_servo(TableReader& a, TestSpec& s) {
+  s.servo_gain = a.positive("servo_gain", s.servo_gain);
+  s.servo_max_speed = a.positive("servo_max_speed", s.servo_max_speed);
+  s.consolidation_time = a.non_negative("consolidation_time", s.consolidation_time);
+  s.consolidation_tolerance = a.positive("consolidation_tolerance", s.consolidation_tolerance);
+  if (s.consolidation_tolerance >= 1) a.fail("consolidation_tolerance", "a fraction in (0, 1)");
+  s.relax_time = a.non_negative("relax_time", s.relax_time);
+}
+
 }  // namespace
 
 void load_lab_case(const std::string& path, LabCase& out, const std::string& need) {
@@ -160,12 +172,7 @@ void load_lab_case(const std::string& path, LabCase& out, const std::string& nee
     s.shear_speed = a.positive("shear_speed", s.shear_speed);
     s.max_displacement = a.non_negative("max_displacement", s.max_displacement);
     s.max_inertial_number = a.positive("max_inertial_number", s.max_inertial_number);
-    s.servo_gain = a.positive("servo_gain", s.servo_gain);
-    s.servo_max_speed = a.positive("servo_max_speed", s.servo_max_speed);
-    s.consolidation_time = a.non_negative("consolidation_time", s.consolidation_time);
-    s.consolidation_tolerance = a.positive("consolidation_tolerance", s.consolidation_tolerance);
-    if (s.consolidation_tolerance >= 1) a.fail("consolidation_tolerance", "a fraction in (0, 1)");
-    s.relax_time = a.non_negative("relax_time", s.relax_time);
+    read_servo(a, s);
     s.bonds = a.boolean("bonds", s.bonds);
     const long long re = a.integer("record_every", s.record_every);
     if (re < 0 || re > 100000000) a.fail("record_every", "an integer >= 0 (0 = every 0.1 mm)");
@@ -192,12 +199,7 @@ void load_lab_case(const std::string& path, LabCase& out, const std::string& nee
     s.stop_fraction = a.non_negative("stop_fraction", s.stop_fraction);
     if (s.stop_fraction >= 1) a.fail("stop_fraction", "a fraction of the peak in [0, 1) (0 = pull to max_strain)");
     s.max_inertial_number = a.positive("max_inertial_number", s.max_inertial_number);
-    s.servo_gain = a.positive("servo_gain", s.servo_gain);
-    s.servo_max_speed = a.positive("servo_max_speed", s.servo_max_speed);
-    s.consolidation_time = a.non_negative("consolidation_time", s.consolidation_time);
-    s.consolidation_tolerance = a.positive("consolidation_tolerance", s.consolidation_tolerance);
-    if (s.consolidation_tolerance >= 1) a.fail("consolidation_tolerance", "a fraction in (0, 1)");
-    s.relax_time = a.non_negative("relax_time", s.relax_time);
+    read_servo(a, s);
     s.release_time = a.non_negative("release_time", s.release_time);
     s.bonds = a.boolean("bonds", s.bonds);
     const long long re = a.integer("record_every", s.record_every);

@@ -64,20 +64,6 @@ namespace {
 enum WallId { Plate = kPlate, Lower = kLowerRing, Upper = kUpperRing, Platen = kPlaten };
 }
 
-BoxSpecimenSpec box_specimen_of(const ShearSpec& spec) {
-  BoxSpecimenSpec b;
-  b.box_diameter = spec.box_diameter;
-  b.ring_height = spec.ring_height;
-  b.specimen_height = spec.specimen_height;
-  b.servo_gain = spec.servo_gain;
-  b.servo_max_speed = spec.servo_max_speed;
-  b.consolidation_time = spec.consolidation_time;
-  b.consolidation_tolerance = spec.consolidation_tolerance;
-  b.relax_time = spec.relax_time;
-  b.bonds = spec.bonds;
-  return b;
-}
-
 ShearRun run_shear_one(const ShearSpec& spec, double target, dem::Simulation& sim, const ShearProgressFn& progress) {
   spec.validate();
   const auto wall0 = std::chrono::steady_clock::now();

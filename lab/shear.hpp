@@ -92,9 +92,6 @@ struct ShearProgress {
   long long steps = 0;
 };
 
-// The specimen part of the spec (box, servo, consolidation, bonds) for prepare_box_specimen.
-BoxSpecimenSpec box_specimen_of(const ShearSpec& spec);
-
 using ShearProgressFn = std::function<void(const ShearProgress&)>;
 // One specimen at normal stress `sigma` (Pa) in `sim` (empty). The bond model lives only inside
 // the call: read `sim` afterwards (summaries), never step it again.

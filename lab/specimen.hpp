@@ -33,6 +33,22 @@ struct BoxSpecimenSpec {
   double height() const { return specimen_height > 0 ? specimen_height : 1.8 * ring_height; }
 };
 
+// The specimen part of a test's spec (ShearSpec, TensionSpec: the members of the same names).
+template <class TestSpec>
+BoxSpecimenSpec box_specimen_of(const TestSpec& spec) {
+  BoxSpecimenSpec b;
+  b.box_diameter = spec.box_diameter;
+  b.ring_height = spec.ring_height;
+  b.specimen_height = spec.specimen_height;
+  b.servo_gain = spec.servo_gain;
+  b.servo_max_speed = spec.servo_max_speed;
+  b.consolidation_time = spec.consolidation_time;
+  b.consolidation_tolerance = spec.consolidation_tolerance;
+  b.relax_time = spec.relax_time;
+  b.bonds = spec.bonds;
+  return b;
+}
+
 struct BoxSpecimen {
   LabSetup su;
   std::unique_ptr<dem::BondModel> bonds;   // null without bonds; refers to the simulation
