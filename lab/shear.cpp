@@ -28,22 +28,15 @@ double ShearSpec::inertial_number(double sigma) const {
 
 void ShearSpec::validate() const {
   soil.validate();
+  validate_box_specimen(box_specimen_of(*this), soil, "lab shear");
   auto bad = [](const std::string& f, const std::string& w) { throw std::invalid_argument("lab shear: " + f + " " + w); };
-  if (!(box_diameter > 0)) bad("box_diameter", "must be > 0");
-  if (!(ring_height > 0)) bad("ring_height", "must be > 0");
-  if (!(specimen_height >= 0)) bad("specimen_height", "must be >= 0");
   const double hs = specimen_height > 0 ? specimen_height : 1.8 * ring_height;
-  if (!(hs > ring_height + soil.max_diameter() && hs < 2 * ring_height))
-    bad("specimen_height", "must lie between ring_height + d_max and 2 ring_height (the platen inside the upper ring)");
   if (normal_stress.empty()) bad("normal_stress", "needs at least one value");
   for (double s : normal_stress)
     if (!(s > 0)) bad("normal_stress", "values must be > 0");
   if (!(shear_speed > 0)) bad("shear_speed", "must be > 0");
   if (!(max_displacement >= 0)) bad("max_displacement", "must be >= 0");
   if (!(max_inertial_number > 0)) bad("max_inertial_number", "must be > 0");
-  if (!(servo_gain > 0)) bad("servo_gain", "must be > 0");
-  if (!(servo_max_speed > 0)) bad("servo_max_speed", "must be > 0");
-  if (!(consolidation_tolerance > 0 && consolidation_tolerance < 1)) bad("consolidation_tolerance", "must be in (0, 1)");
   if (record_every < 0) bad("record_every", "must be >= 0");
   check_size("box_diameter", box_diameter, soil.max_diameter(), min_diameters);
   check_size("specimen_height", hs, soil.max_diameter(), min_height_diameters);

@@ -16,6 +16,20 @@ void BoxSpecimen::servo(dem::Simulation& s) {
   s.walls[kPlaten].velocity = Vec3(0, 0, v);
 }
 
+void validate_box_specimen(const BoxSpecimenSpec& spec, const LabSoil& soil, const std::string& test) {
+  auto bad = [&](const std::string& f, const std::string& w) { throw std::invalid_argument(test + ": " + f + " " + w); };
+  if (!(spec.box_diameter > 0)) bad("box_diameter", "must be > 0");
+  if (!(spec.ring_height > 0)) bad("ring_height", "must be > 0");
+  if (!(spec.specimen_height >= 0)) bad("specimen_height", "must be >= 0");
+  const double hs = spec.height();
+  if (!(hs > spec.ring_height + soil.max_diameter() && hs < 2 * spec.ring_height))
+    bad("specimen_height", "must lie between ring_height + d_max and 2 ring_height (the platen inside the upper ring)");
+  if (!(spec.servo_gain > 0)) bad("servo_gain", "must be > 0");
+  if (!(spec.servo_max_speed > 0)) bad("servo_max_speed", "must be > 0");
+  if (!(spec.consolidation_tolerance > 0 && spec.consolidation_tolerance < 1))
+    bad("consolidation_tolerance", "must be in (0, 1)");
+}
+
 BoxSpecimen prepare_box_specimen(const LabSoil& soil, const BoxSpecimenSpec& spec, double target, dem::Simulation& sim,
                                  const std::string& test, const ProgressHook& progress) {
   BoxSpecimen sp;

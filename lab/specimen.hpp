@@ -49,6 +49,10 @@ BoxSpecimenSpec box_specimen_of(const TestSpec& spec) {
   return b;
 }
 
+// The checks of the specimen part that every box test shares: box, rings, specimen height, servo
+// and consolidation tolerance. Throws std::invalid_argument "<test>: <key> must ...".
+void validate_box_specimen(const BoxSpecimenSpec& spec, const LabSoil& soil, const std::string& test);
+
 struct BoxSpecimen {
   LabSetup su;
   std::unique_ptr<dem::BondModel> bonds;   // null without bonds; refers to the simulation

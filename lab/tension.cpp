@@ -52,13 +52,9 @@ double TensionSpec::inertial_number() const {
 
 void TensionSpec::validate() const {
   soil.validate();
+  validate_box_specimen(box_specimen_of(*this), soil, "lab tension");
   auto bad = [](const std::string& f, const std::string& w) { throw std::invalid_argument("lab tension: " + f + " " + w); };
-  if (!(box_diameter > 0)) bad("box_diameter", "must be > 0");
-  if (!(ring_height > 0)) bad("ring_height", "must be > 0");
-  if (!(specimen_height >= 0)) bad("specimen_height", "must be >= 0");
   const double hs = height();
-  if (!(hs > ring_height + soil.max_diameter() && hs < 2 * ring_height))
-    bad("specimen_height", "must lie between ring_height + d_max and 2 ring_height (the platen inside the upper ring)");
   if (!(consolidation_stress > 0)) bad("consolidation_stress", "must be > 0");
   if (!(grip_thickness >= 0)) bad("grip_thickness", "must be >= 0");
   if (!(pull_speed > 0)) bad("pull_speed", "must be > 0");
@@ -66,9 +62,6 @@ void TensionSpec::validate() const {
   if (!(max_strain > 0 && max_strain <= 1)) bad("max_strain", "must be in (0, 1]");
   if (!(stop_fraction >= 0 && stop_fraction < 1)) bad("stop_fraction", "must be in [0, 1)");
   if (!(max_inertial_number > 0)) bad("max_inertial_number", "must be > 0");
-  if (!(servo_gain > 0)) bad("servo_gain", "must be > 0");
-  if (!(servo_max_speed > 0)) bad("servo_max_speed", "must be > 0");
-  if (!(consolidation_tolerance > 0 && consolidation_tolerance < 1)) bad("consolidation_tolerance", "must be in (0, 1)");
   if (!(release_time >= 0)) bad("release_time", "must be >= 0");
   if (record_every < 0) bad("record_every", "must be >= 0");
   check_size("box_diameter", box_diameter, soil.max_diameter(), min_diameters);
