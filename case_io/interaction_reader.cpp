@@ -12,12 +12,7 @@ using dem::terms::InteractionParam;
 using dem::terms::ParamSpec;
 using dem::terms::ParamType;
 using dem::terms::TermInfo;
-
-const ParamSpec* switch_of(const TermInfo& t) {
-  for (const ParamSpec& s : t.params)
-    if (s.is_switch) return &s;
-  return nullptr;
-}
+using dem::terms::switch_of;
 
 bool bond_term(const TermInfo* t) { return t && std::string(t->slot) == "bond"; }
 
@@ -45,7 +40,7 @@ void read_interaction(TableReader& r, dem::InteractionParams& p, const Interacti
   const auto& params = dem::terms::interaction_params();
   // 1. the terms' switches
   for (const TermInfo& t : dem::terms::registry()) {
-    const ParamSpec* sw = switch_of(t);
+    const ParamSpec* sw = switch_of(&t);
     if (!sw || (bond_term(&t) && !how.bonds)) continue;
     bool on = false;
     if (entry) {
@@ -60,7 +55,7 @@ void read_interaction(TableReader& r, dem::InteractionParams& p, const Interacti
   for (const InteractionParam& q : params) {
     const ParamSpec& s = *q.spec;
     if (s.is_switch || (bond_term(q.term) && !how.bonds)) continue;
-    const ParamSpec* sw = q.term ? switch_of(*q.term) : nullptr;
+    const ParamSpec* sw = switch_of(q.term);
     // an entry's keys of a switched-off term are not read: finish() refuses them as unknown
     if (entry && sw && sw->get(p) == 0) continue;
     const std::string key = how.prefix + s.key;

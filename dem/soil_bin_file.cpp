@@ -33,10 +33,7 @@ void summary_interaction(std::ostringstream& os, const std::string& key, const I
     if (std::find_if(std::begin(kSummaryKeys), std::end(kSummaryKeys),
                      [&](const char* k) { return std::strcmp(k, q.spec->key) == 0; }) != std::end(kSummaryKeys))
       continue;
-    const terms::ParamSpec* sw = nullptr;
-    if (q.term)
-      for (const auto& s : q.term->params)
-        if (s.is_switch) sw = &s;
+    const terms::ParamSpec* sw = terms::switch_of(q.term);
     if (sw ? sw->get(p) != 0 : q.spec->get(p) != q.spec->def) line(*q.spec);
   }
 }

@@ -170,10 +170,9 @@ InteractionParams mix_interactions(const InteractionParams& a, const Interaction
   InteractionParams p = a;
   for (const auto& q : terms::interaction_params()) q.spec->set(p, terms::mixed(q.spec->mix, q.spec->get(a), q.spec->get(b)));
   for (const auto& t : terms::registry())
-    for (const auto& sw : t.params)
-      if (sw.is_switch && sw.get(p) == 0)
-        for (const auto& s : t.params)
-          if (!s.material()) s.set(p, s.def);
+    if (const terms::ParamSpec* sw = terms::switch_of(&t); sw && sw->get(p) == 0)
+      for (const auto& s : t.params)
+        if (!s.material()) s.set(p, s.def);
   return p;
 }
 

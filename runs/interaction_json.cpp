@@ -41,10 +41,7 @@ nlohmann::json interaction_json(const dem::InteractionParams& p, const Interacti
   for (const auto& q : dem::terms::interaction_params()) {
     const dem::terms::ParamSpec& s = *q.spec;
     if (s.is_switch) continue;   // its object stands for it
-    const dem::terms::ParamSpec* sw = nullptr;
-    if (q.term)
-      for (const auto& t : q.term->params)
-        if (t.is_switch) sw = &t;
+    const dem::terms::ParamSpec* sw = dem::terms::switch_of(q.term);
     if (sw && sw->get(p) == 0) continue;   // a switched-off term writes nothing
     const double v = s.get(p);
     if (!always(s.key) && v == (reference ? s.get(*reference) : s.def)) continue;

@@ -159,6 +159,13 @@ void select_model(InteractionParams& p, const std::string& slot, const std::stri
   sel->set(p, v);
 }
 
+const ParamSpec* switch_of(const TermInfo* t) {
+  if (t)
+    for (const ParamSpec& s : t->params)
+      if (s.is_switch) return &s;
+  return nullptr;
+}
+
 double declared_default(std::string_view key) {
   const InteractionParam* q = find_param(key);
   if (!q) throw std::logic_error("stored_get: no term declares the key '" + std::string(key) + "'");

@@ -41,6 +41,10 @@ bool valid_normal_model(int normal_model);
 // listing the choices for an unknown one.
 void select_model(InteractionParams& p, const std::string& slot, const std::string& model);
 
+// The term's on/off key (ParamSpec::is_switch, as the bond's `bond`); null for a term without one
+// or for null.
+const ParamSpec* switch_of(const TermInfo* t);
+
 // The terms a resolved law switches on, as "slot:model" strings, in slot order.
 std::vector<std::string> active_terms(const ContactLaw& L);
 // The same for unresolved parameters (the rule of MaterialTable's resolution: cohesion where
