@@ -93,6 +93,10 @@ replay() {   # replay KIND PLAN CACHE
     fi
     local rc=$?
     [[ $rc == 0 ]] || echo "[$side]   exit status $rc (see $work/$side/$name.log)"
+    # a run that wrote no report compared nothing (two identical refusals are no replay)
+    if [[ $rc != 0 && ! -f $out/REPORT.md ]]; then
+      echo "[$side]   FAILED: no REPORT.md written, nothing to compare"; status=1
+    fi
     if [[ $(ls "$out/runs" | wc -l) != "$before_runs" ]]; then
       echo "[$side]   NOT A REPLAY: the cache held $before_runs runs, now $(ls "$out/runs" | wc -l)"; status=1
     fi
